@@ -1,0 +1,453 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Rigid-body dynamics of a serial chain: tau = M(q) qdd + C(q, qd) qd + g(q).
+
+Legend (SI units): q joint positions [rad | m], qd velocities [rad/s | m/s], qdd accelerations
+[rad/s^2 | m/s^2], tau efforts [N m | N]; M the joint-space inertia matrix, C the Coriolis
+matrix built from the Christoffel symbols of M, g the generalized gravity vector.
+
+Algorithms:
+
+- ``inverse_dynamics``: the recursive Newton-Euler algorithm (RNEA) in link frames, O(N)
+  (Featherstone 2008, ch. 5; Spong, Hutchinson, Vidyasagar 2006, sec. 7.5). Gravity enters as
+  a base acceleration of -g.
+- ``mass_matrix``: column k is the RNEA with qd = 0, g = 0 and qdd = e_k.
+- ``coriolis_matrix``: C = (dM/dt + A - A^T) / 2 with A = d(M(q) qd)/dq (qd held fixed), which
+  is the Christoffel-symbol matrix C_ij = sum_k (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k / 2.
+  dM/dt and A are exact directional derivatives of M(q) w, computed by forward-mode
+  differentiation (dual numbers, written out by hand) of the zero-velocity RNEA. This C makes
+  dM/dt - 2C skew-symmetric and equals Pinocchio's ``computeCoriolisMatrix``.
+
+The kernels are compiled by numba (cached on disk after the first run): interpreted Python
+costs some hundred microseconds per RNEA, far from the 1 kHz budget. The public functions check
+array shapes, because the compiled kernels trust them.
+"""
+
+import math
+
+from inverse_dynamics.model import RobotModel
+from numba import njit
+import numpy as np
+
+_JIT = {'cache': True, 'nogil': True}
+
+
+@njit(inline='always')
+def _cross(ax, ay, az, bx, by, bz):
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@njit(inline='always')
+def _rotate(rot, x, y, z):
+    """Return rot @ v for a 3x3 array ``rot``."""
+    return (rot[0, 0] * x + rot[0, 1] * y + rot[0, 2] * z,
+            rot[1, 0] * x + rot[1, 1] * y + rot[1, 2] * z,
+            rot[2, 0] * x + rot[2, 1] * y + rot[2, 2] * z)
+
+
+@njit(inline='always')
+def _rotate_back(rot, x, y, z):
+    """Return rot.T @ v for a 3x3 array ``rot``."""
+    return (rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z,
+            rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z,
+            rot[0, 2] * x + rot[1, 2] * y + rot[2, 2] * z)
+
+
+@njit(inline='always')
+def _inertia_times(row, x, y, z):
+    """Return inertia @ v, with the inertia stored row-major in row[20:29]."""
+    return (row[20] * x + row[21] * y + row[22] * z,
+            row[23] * x + row[24] * y + row[25] * z,
+            row[26] * x + row[27] * y + row[28] * z)
+
+
+@njit(**_JIT)
+def _frames(packed, q, rot, pos):
+    """Fill rot[i] (joint i to its parent) and pos[i] (origin of i in the parent) at q."""
+    for i in range(q.shape[0]):
+        row = packed[i]
+        zx, zy, zz = row[12], row[13], row[14]
+        if row[15] > 0.5:
+            for r in range(3):
+                rot[i, r, 0] = row[3 * r]
+                rot[i, r, 1] = row[3 * r + 1]
+                rot[i, r, 2] = row[3 * r + 2]
+                pos[i, r] = row[9 + r] + (
+                    row[3 * r] * zx + row[3 * r + 1] * zy + row[3 * r + 2] * zz) * q[i]
+        else:
+            c = math.cos(q[i])
+            s = math.sin(q[i])
+            v = 1.0 - c
+            # Rodrigues: c I + s [z]x + (1 - c) z z^T
+            e00, e01, e02 = c + v * zx * zx, v * zx * zy - s * zz, v * zx * zz + s * zy
+            e10, e11, e12 = v * zy * zx + s * zz, c + v * zy * zy, v * zy * zz - s * zx
+            e20, e21, e22 = v * zz * zx - s * zy, v * zz * zy + s * zx, c + v * zz * zz
+            for r in range(3):
+                a0, a1, a2 = row[3 * r], row[3 * r + 1], row[3 * r + 2]
+                rot[i, r, 0] = a0 * e00 + a1 * e10 + a2 * e20
+                rot[i, r, 1] = a0 * e01 + a1 * e11 + a2 * e21
+                rot[i, r, 2] = a0 * e02 + a1 * e12 + a2 * e22
+                pos[i, r] = row[9 + r]
+
+
+@njit(**_JIT)
+def _rnea(packed, gravity, q, qd, qdd, tau):
+    """Write into tau the efforts of the recursive Newton-Euler algorithm."""
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    force = np.empty((n, 3))
+    torque = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    wx = wy = wz = 0.0
+    ax = ay = az = 0.0
+    lx, ly, lz = -gravity[0], -gravity[1], -gravity[2]
+    for i in range(n):
+        row = packed[i]
+        px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
+        # linear acceleration of the new origin, still in the parent frame
+        tx, ty, tz = _cross(ax, ay, az, px, py, pz)
+        sx, sy, sz = _cross(wx, wy, wz, px, py, pz)
+        sx, sy, sz = _cross(wx, wy, wz, sx, sy, sz)
+        lx, ly, lz = _rotate_back(rot[i], lx + tx + sx, ly + ty + sy, lz + tz + sz)
+        wx, wy, wz = _rotate_back(rot[i], wx, wy, wz)
+        ax, ay, az = _rotate_back(rot[i], ax, ay, az)
+        zx, zy, zz = row[12], row[13], row[14]
+        if row[15] > 0.5:
+            cx, cy, cz = _cross(wx, wy, wz, zx, zy, zz)
+            lx += zx * qdd[i] + 2.0 * cx * qd[i]
+            ly += zy * qdd[i] + 2.0 * cy * qd[i]
+            lz += zz * qdd[i] + 2.0 * cz * qd[i]
+        else:
+            cx, cy, cz = _cross(wx, wy, wz, zx, zy, zz)
+            ax += zx * qdd[i] + cx * qd[i]
+            ay += zy * qdd[i] + cy * qd[i]
+            az += zz * qdd[i] + cz * qd[i]
+            wx += zx * qd[i]
+            wy += zy * qd[i]
+            wz += zz * qd[i]
+        mass = row[16]
+        cx, cy, cz = row[17], row[18], row[19]
+        tx, ty, tz = _cross(ax, ay, az, cx, cy, cz)
+        sx, sy, sz = _cross(wx, wy, wz, cx, cy, cz)
+        sx, sy, sz = _cross(wx, wy, wz, sx, sy, sz)
+        force[i, 0] = mass * (lx + tx + sx)
+        force[i, 1] = mass * (ly + ty + sy)
+        force[i, 2] = mass * (lz + tz + sz)
+        hx, hy, hz = _inertia_times(row, wx, wy, wz)
+        sx, sy, sz = _cross(wx, wy, wz, hx, hy, hz)
+        tx, ty, tz = _inertia_times(row, ax, ay, az)
+        torque[i, 0] = tx + sx
+        torque[i, 1] = ty + sy
+        torque[i, 2] = tz + sz
+    fx = fy = fz = 0.0
+    nx = ny = nz = 0.0
+    for i in range(n - 1, -1, -1):
+        row = packed[i]
+        if i + 1 < n:
+            fx, fy, fz = _rotate(rot[i + 1], fx, fy, fz)
+            nx, ny, nz = _rotate(rot[i + 1], nx, ny, nz)
+            sx, sy, sz = _cross(pos[i + 1, 0], pos[i + 1, 1], pos[i + 1, 2], fx, fy, fz)
+            nx += sx
+            ny += sy
+            nz += sz
+        tx, ty, tz = _cross(row[17], row[18], row[19], force[i, 0], force[i, 1], force[i, 2])
+        nx += torque[i, 0] + tx
+        ny += torque[i, 1] + ty
+        nz += torque[i, 2] + tz
+        fx += force[i, 0]
+        fy += force[i, 1]
+        fz += force[i, 2]
+        if row[15] > 0.5:
+            tau[i] = row[12] * fx + row[13] * fy + row[14] * fz
+        else:
+            tau[i] = row[12] * nx + row[13] * ny + row[14] * nz
+
+
+@njit(**_JIT)
+def _mass_product(packed, rot, pos, accel, direction, value, tangent):
+    """
+    Write M(q) accel into value and its derivative along direction (in q) into tangent.
+
+    rot and pos are the frames at q (from _frames). This is the RNEA with qd = 0 and g = 0,
+    each quantity carried with its tangent (forward-mode differentiation).
+    """
+    n = accel.shape[0]
+    force = np.empty((n, 6))
+    torque = np.empty((n, 6))
+    ax = ay = az = dax = day = daz = 0.0
+    lx = ly = lz = dlx = dly = dlz = 0.0
+    for i in range(n):
+        row = packed[i]
+        rot_i = rot[i]
+        zx, zy, zz = row[12], row[13], row[14]
+        prismatic = row[15] > 0.5
+        px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
+        if prismatic:
+            dpx, dpy, dpz = _rotate(rot_i, zx * direction[i], zy * direction[i],
+                                    zz * direction[i])
+        else:
+            dpx = dpy = dpz = 0.0
+        tx, ty, tz = _cross(ax, ay, az, px, py, pz)
+        ux, uy, uz = lx + tx, ly + ty, lz + tz
+        tx, ty, tz = _cross(dax, day, daz, px, py, pz)
+        sx, sy, sz = _cross(ax, ay, az, dpx, dpy, dpz)
+        dux, duy, duz = dlx + tx + sx, dly + ty + sy, dlz + tz + sz
+        lx, ly, lz = _rotate_back(rot_i, ux, uy, uz)
+        dlx, dly, dlz = _rotate_back(rot_i, dux, duy, duz)
+        ax, ay, az = _rotate_back(rot_i, ax, ay, az)
+        dax, day, daz = _rotate_back(rot_i, dax, day, daz)
+        if prismatic:
+            lx += zx * accel[i]
+            ly += zy * accel[i]
+            lz += zz * accel[i]
+        else:
+            # d(R^T x) = -delta z x (R^T x) for R = R0 Rot(z, q)
+            tx, ty, tz = _cross(zx, zy, zz, lx, ly, lz)
+            dlx -= direction[i] * tx
+            dly -= direction[i] * ty
+            dlz -= direction[i] * tz
+            tx, ty, tz = _cross(zx, zy, zz, ax, ay, az)
+            dax -= direction[i] * tx
+            day -= direction[i] * ty
+            daz -= direction[i] * tz
+            ax += zx * accel[i]
+            ay += zy * accel[i]
+            az += zz * accel[i]
+        mass = row[16]
+        cx, cy, cz = row[17], row[18], row[19]
+        tx, ty, tz = _cross(ax, ay, az, cx, cy, cz)
+        force[i, 0] = mass * (lx + tx)
+        force[i, 1] = mass * (ly + ty)
+        force[i, 2] = mass * (lz + tz)
+        tx, ty, tz = _cross(dax, day, daz, cx, cy, cz)
+        force[i, 3] = mass * (dlx + tx)
+        force[i, 4] = mass * (dly + ty)
+        force[i, 5] = mass * (dlz + tz)
+        torque[i, 0], torque[i, 1], torque[i, 2] = _inertia_times(row, ax, ay, az)
+        torque[i, 3], torque[i, 4], torque[i, 5] = _inertia_times(row, dax, day, daz)
+    fx = fy = fz = dfx = dfy = dfz = 0.0
+    nx = ny = nz = dnx = dny = dnz = 0.0
+    for i in range(n - 1, -1, -1):
+        row = packed[i]
+        if i + 1 < n:
+            child = packed[i + 1]
+            rot_c = rot[i + 1]
+            zx, zy, zz = child[12], child[13], child[14]
+            if child[15] > 0.5:
+                dpx, dpy, dpz = _rotate(rot_c, zx * direction[i + 1], zy * direction[i + 1],
+                                        zz * direction[i + 1])
+            else:
+                # d(R y) = R (delta z x y)
+                dpx = dpy = dpz = 0.0
+                tx, ty, tz = _cross(zx, zy, zz, fx, fy, fz)
+                dfx += direction[i + 1] * tx
+                dfy += direction[i + 1] * ty
+                dfz += direction[i + 1] * tz
+                tx, ty, tz = _cross(zx, zy, zz, nx, ny, nz)
+                dnx += direction[i + 1] * tx
+                dny += direction[i + 1] * ty
+                dnz += direction[i + 1] * tz
+            fx, fy, fz = _rotate(rot_c, fx, fy, fz)
+            dfx, dfy, dfz = _rotate(rot_c, dfx, dfy, dfz)
+            nx, ny, nz = _rotate(rot_c, nx, ny, nz)
+            dnx, dny, dnz = _rotate(rot_c, dnx, dny, dnz)
+            px, py, pz = pos[i + 1, 0], pos[i + 1, 1], pos[i + 1, 2]
+            tx, ty, tz = _cross(px, py, pz, fx, fy, fz)
+            nx += tx
+            ny += ty
+            nz += tz
+            tx, ty, tz = _cross(dpx, dpy, dpz, fx, fy, fz)
+            sx, sy, sz = _cross(px, py, pz, dfx, dfy, dfz)
+            dnx += tx + sx
+            dny += ty + sy
+            dnz += tz + sz
+        cx, cy, cz = row[17], row[18], row[19]
+        tx, ty, tz = _cross(cx, cy, cz, force[i, 0], force[i, 1], force[i, 2])
+        nx += torque[i, 0] + tx
+        ny += torque[i, 1] + ty
+        nz += torque[i, 2] + tz
+        tx, ty, tz = _cross(cx, cy, cz, force[i, 3], force[i, 4], force[i, 5])
+        dnx += torque[i, 3] + tx
+        dny += torque[i, 4] + ty
+        dnz += torque[i, 5] + tz
+        fx += force[i, 0]
+        fy += force[i, 1]
+        fz += force[i, 2]
+        dfx += force[i, 3]
+        dfy += force[i, 4]
+        dfz += force[i, 5]
+        if row[15] > 0.5:
+            value[i] = row[12] * fx + row[13] * fy + row[14] * fz
+            tangent[i] = row[12] * dfx + row[13] * dfy + row[14] * dfz
+        else:
+            value[i] = row[12] * nx + row[13] * ny + row[14] * nz
+            tangent[i] = row[12] * dnx + row[13] * dny + row[14] * dnz
+
+
+@njit(**_JIT)
+def _mass_matrix(packed, q, mass):
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    unit = np.zeros(n)
+    direction = np.zeros(n)
+    scratch = np.empty(n)
+    for k in range(n):
+        unit[k] = 1.0
+        _mass_product(packed, rot, pos, unit, direction, mass[:, k], scratch)
+        unit[k] = 0.0
+
+
+@njit(**_JIT)
+def _mass_and_coriolis(packed, q, qd, mass, coriolis):
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    mass_dot = np.empty((n, n))
+    momentum_jacobian = np.empty((n, n))
+    unit = np.zeros(n)
+    scratch = np.empty(n)
+    for k in range(n):
+        unit[k] = 1.0
+        # column k of M and of dM/dt = directional derivative of M e_k along qd
+        _mass_product(packed, rot, pos, unit, qd, mass[:, k], mass_dot[:, k])
+        # column k of A = derivative of M qd along e_k
+        _mass_product(packed, rot, pos, qd, unit, scratch, momentum_jacobian[:, k])
+        unit[k] = 0.0
+    for i in range(n):
+        for j in range(n):
+            coriolis[i, j] = 0.5 * (
+                mass_dot[i, j] + momentum_jacobian[i, j] - momentum_jacobian[j, i])
+
+
+@njit(**_JIT)
+def _rnea_batch(packed, gravity, q, qd, qdd, tau):
+    for k in range(q.shape[0]):
+        _rnea(packed, gravity, q[k], qd[k], qdd[k], tau[k])
+
+
+def _vector(model: RobotModel, name: str, value) -> np.ndarray:
+    array = np.ascontiguousarray(value, dtype=np.float64)
+    if array.shape != (model.dof,):
+        raise ValueError(f'{name}: expected {model.dof} values for joints '
+                         f'{", ".join(model.joint_names)}, got shape {array.shape}')
+    return array
+
+
+def _samples(model: RobotModel, name: str, value) -> np.ndarray:
+    array = np.ascontiguousarray(value, dtype=np.float64)
+    if array.ndim != 2 or array.shape[1] != model.dof:
+        raise ValueError(f'{name}: expected shape (samples, {model.dof}), got {array.shape}')
+    return array
+
+
+_ZERO_GRAVITY = np.zeros(3)
+
+
+def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True) -> np.ndarray:
+    """
+    Return the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) (recursive Newton-Euler).
+
+    :param model: the robot.
+    :param q: joint positions [rad | m], model joint order.
+    :param qd: joint velocities [rad/s | m/s].
+    :param qdd: joint accelerations [rad/s^2 | m/s^2].
+    :param include_gravity: add g(q); false gives M qdd + C qd.
+    :return: efforts [N m | N], shape (dof,).
+    """
+    tau = np.empty(model.dof)
+    _rnea(model.packed, model.gravity if include_gravity else _ZERO_GRAVITY,
+          _vector(model, 'q', q), _vector(model, 'qd', qd), _vector(model, 'qdd', qdd), tau)
+    return tau
+
+
+def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool = True):
+    """
+    Return tau for many samples at once (one compiled loop; no Python per sample).
+
+    :param model: the robot.
+    :param q: joint positions, shape (samples, dof) [rad | m].
+    :param qd: joint velocities, shape (samples, dof) [rad/s | m/s].
+    :param qdd: joint accelerations, shape (samples, dof) [rad/s^2 | m/s^2].
+    :param include_gravity: add g(q).
+    :return: efforts [N m | N], shape (samples, dof).
+    """
+    q, qd, qdd = (_samples(model, name, value)
+                  for name, value in (('q', q), ('qd', qd), ('qdd', qdd)))
+    if not q.shape == qd.shape == qdd.shape:
+        raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
+    tau = np.empty(q.shape)
+    _rnea_batch(model.packed, model.gravity if include_gravity else _ZERO_GRAVITY,
+                q, qd, qdd, tau)
+    return tau
+
+
+def mass_matrix(model: RobotModel, q) -> np.ndarray:
+    """
+    Return the joint-space inertia matrix M(q), symmetric positive definite.
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :return: M [kg m^2 | kg], shape (dof, dof).
+    """
+    mass = np.empty((model.dof, model.dof))
+    _mass_matrix(model.packed, _vector(model, 'q', q), mass)
+    return mass
+
+
+def coriolis_matrix(model: RobotModel, q, qd) -> np.ndarray:
+    """
+    Return the Coriolis matrix C(q, qd) of Christoffel symbols; C qd is the velocity term.
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param qd: joint velocities [rad/s | m/s].
+    :return: C [kg m^2/s | kg/s], shape (dof, dof).
+    """
+    return mass_and_coriolis(model, q, qd)[1]
+
+
+def mass_and_coriolis(model: RobotModel, q, qd):
+    """
+    Return M(q) and C(q, qd) together (M falls out of the computation of C).
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param qd: joint velocities [rad/s | m/s].
+    :return: (M, C), each of shape (dof, dof).
+    """
+    mass = np.empty((model.dof, model.dof))
+    coriolis = np.empty((model.dof, model.dof))
+    _mass_and_coriolis(model.packed, _vector(model, 'q', q), _vector(model, 'qd', qd),
+                       mass, coriolis)
+    return mass, coriolis
+
+
+def gravity_vector(model: RobotModel, q) -> np.ndarray:
+    """
+    Return the generalized gravity efforts g(q) (the efforts that hold the arm still).
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :return: g [N m | N], shape (dof,).
+    """
+    zero = np.zeros(model.dof)
+    tau = np.empty(model.dof)
+    _rnea(model.packed, model.gravity, _vector(model, 'q', q), zero, zero, tau)
+    return tau

@@ -1,0 +1,114 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's own parameters (modes and switches), declared here so that ROS-free code knows them.
+
+The robot model parameters (``joints``, ``gravity``, one map per joint) live in
+:mod:`inverse_dynamics.model`; this module lists the node's behaviour parameters, which may share
+the same parameter file. The node declares exactly these, with these types, defaults and
+descriptions, and the model loader skips them, so both read one file the same way.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Any, Optional, Tuple
+
+
+@dataclass(frozen=True)
+class NodeOption:
+    """One node parameter: its name, typed default, description and allowed values."""
+
+    name: str
+    default: Any
+    description: str
+    choices: Tuple[str, ...] = ()
+    minimum: Optional[float] = None
+
+    def check(self, value):
+        """
+        Return ``value`` converted to the option's type, or raise ``ValueError``.
+
+        :param value: the value to check (a ROS parameter value or a YAML scalar).
+        :return: the value as ``bool``, ``float`` or ``str``, like the default.
+        """
+        kind = type(self.default)
+        if kind is bool:
+            if not isinstance(value, bool):
+                raise ValueError(f'{self.name}: must be a bool, got {value!r}')
+            return value
+        if kind is float:
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f'{self.name}: must be a number, got {value!r}')
+            value = float(value)
+            if not math.isfinite(value):
+                raise ValueError(f'{self.name}: must be finite, got {value!r}')
+            if self.minimum is not None and value < self.minimum:
+                raise ValueError(f'{self.name}: must be >= {self.minimum}, got {value!r}')
+            return value
+        if not isinstance(value, str):
+            raise ValueError(f'{self.name}: must be a string, got {value!r}')
+        if self.choices and value not in self.choices:
+            raise ValueError(
+                f'{self.name}: must be one of {", ".join(self.choices)}, got {value!r}')
+        return value
+
+
+NODE_OPTIONS = (
+    NodeOption(
+        'model_source', 'parameters',
+        'Where the robot model comes from: "parameters" (joints, gravity and one map per joint '
+        'in this node\'s parameters) or "robot_description" (a URDF received on the '
+        'robot_description topic, converted between base_link and tip_link).',
+        choices=('parameters', 'robot_description')),
+    NodeOption(
+        'base_link', '',
+        'robot_description mode: first link of the chain (empty: the URDF root).'),
+    NodeOption(
+        'tip_link', '',
+        'robot_description mode: last link of the chain (empty: the single leaf).'),
+    NodeOption(
+        'velocity_source', 'message',
+        'Joint velocities: "message" (JointState.velocity; a message without it is dropped), '
+        '"differentiate" (finite difference of successive positions) or "zero".',
+        choices=('message', 'differentiate', 'zero')),
+    NodeOption(
+        'acceleration_source', 'differentiate',
+        'Joint accelerations: "differentiate" (finite difference of successive velocities over '
+        'the header stamps, zero until two samples exist) or "zero" (tau = C qd + g).',
+        choices=('differentiate', 'zero')),
+    NodeOption(
+        'acceleration_filter_hz', 0.0,
+        'Cut-off frequency [Hz] of a first-order low-pass on differentiated velocities and '
+        'accelerations; 0 disables the filter.',
+        minimum=0.0),
+    NodeOption(
+        'max_stamp_gap', 0.1,
+        'Largest header stamp step [s] across which differentiation continues; a larger gap, '
+        'a repeated or a backwards stamp restarts it.',
+        minimum=0.0),
+    NodeOption(
+        'include_inertia', True, 'Add the inertial term M(q) qdd to the published efforts.'),
+    NodeOption(
+        'include_coriolis', True,
+        'Add the Coriolis and centrifugal term C(q, qd) qd to the published efforts.'),
+    NodeOption(
+        'include_gravity', True, 'Add the gravity term g(q) to the published efforts.'),
+    NodeOption(
+        'diagnostics_period', 1.0,
+        'Period [s] of the DiagnosticArray published on /diagnostics; 0 disables it.',
+        minimum=0.0),
+)
+
+NODE_OPTION_NAMES = frozenset(option.name for option in NODE_OPTIONS)
