@@ -299,6 +299,17 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
 
 
 @njit(**_JIT)
+def _symmetrize(matrix):
+    """Average M with its transpose: the columns agree to rounding, M is exactly symmetric."""
+    n = matrix.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            mean = 0.5 * (matrix[i, j] + matrix[j, i])
+            matrix[i, j] = mean
+            matrix[j, i] = mean
+
+
+@njit(**_JIT)
 def _mass_matrix(packed, q, mass):
     n = q.shape[0]
     rot = np.empty((n, 3, 3))
@@ -311,6 +322,7 @@ def _mass_matrix(packed, q, mass):
         unit[k] = 1.0
         _mass_product(packed, rot, pos, unit, direction, mass[:, k], scratch)
         unit[k] = 0.0
+    _symmetrize(mass)
 
 
 @njit(**_JIT)
@@ -330,6 +342,7 @@ def _mass_and_coriolis(packed, q, qd, mass, coriolis):
         # column k of A = derivative of M qd along e_k
         _mass_product(packed, rot, pos, qd, unit, scratch, momentum_jacobian[:, k])
         unit[k] = 0.0
+    _symmetrize(mass)
     for i in range(n):
         for j in range(n):
             coriolis[i, j] = 0.5 * (

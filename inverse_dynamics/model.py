@@ -321,21 +321,22 @@ def model_warnings(model: RobotModel):
     Return human-readable warnings about a valid but physically doubtful model.
 
     An inertia tensor whose principal moments violate the triangle inequality (a + b >= c)
-    cannot belong to a real body; the seed robot's Izz-only links are such tensors, and they
-    are exact for its planar motion, so this is a warning, not an error.
+    cannot belong to a real body. The seed robot's Izz-only links are such tensors, and they are
+    exact for its motion about parallel axes, so this is a warning, not an error.
 
     :param model: the model to inspect.
     :return: a list of strings, empty when nothing is doubtful.
     """
-    found = []
+    doubtful = []
     for joint in model.joints:
         moments = np.sort(np.linalg.eigvalsh(joint.inertia))
         if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
-            found.append(
-                f'{model.source}: {joint.name}.inertia: principal moments '
-                f'{moments.round(9).tolist()} violate the triangle inequality (not a physical '
-                'rigid body; fine for motion about one axis only)')
-    return found
+            doubtful.append(joint.name)
+    if not doubtful:
+        return []
+    return [f'{model.source}: inertia of {", ".join(doubtful)}: principal moments violate the '
+            'triangle inequality, so no rigid body has them (exact only for rotation about '
+            'one principal axis)']
 
 
 def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:

@@ -1,0 +1,130 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Command-line tool: print M, C, g and tau of a robot parameter file at one joint state.
+
+Usage::
+
+    compute_torques --params-file config/seed_robot.yaml \
+        --position=0.8727,0.5236,0.15,1.5708,-0.5236,0.1745 --velocity=0.2,0.3,0,0,0,0
+
+Values are comma-separated, in model joint order, in rad and m (``--degrees``: revolute joints
+in degrees); omitted velocities and accelerations are zero. Never imports ROS.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+from inverse_dynamics.dynamics import gravity_vector, inverse_dynamics, mass_and_coriolis
+from inverse_dynamics.model import ConfigError, load_model, model_warnings
+import numpy as np
+
+
+def _parse_values(text: str, name: str, model) -> np.ndarray:
+    try:
+        values = [float(item) for item in text.split(',')]
+    except ValueError:
+        raise ConfigError(f'--{name}: expected {model.dof} comma-separated numbers, '
+                          f'got {text!r}') from None
+    if len(values) != model.dof:
+        raise ConfigError(f'--{name}: expected {model.dof} values (joints '
+                          f'{", ".join(model.joint_names)}), got {len(values)}: {text!r}')
+    if not all(math.isfinite(value) for value in values):
+        raise ConfigError(f'--{name}: values must be finite, got {text!r}')
+    return np.array(values)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of ``compute_torques``."""
+    parser = argparse.ArgumentParser(
+        prog='compute_torques',
+        description='Print the joint-space inertia matrix M, the Coriolis matrix C, the gravity '
+                    'vector g and the efforts tau = M qdd + C qd + g of a robot at one state.',
+        epilog='Give negative values with "=": --position=-0.5,0.2 (units: rad, m, s).')
+    parser.add_argument('--params-file', required=True, metavar='FILE',
+                        help="robot parameter YAML file (the node's --params-file)")
+    parser.add_argument('--position', required=True, metavar='Q',
+                        help='joint positions, comma-separated, model joint order [rad | m]')
+    parser.add_argument('--velocity', metavar='QD',
+                        help='joint velocities [rad/s | m/s] (default: zeros)')
+    parser.add_argument('--acceleration', metavar='QDD',
+                        help='joint accelerations [rad/s^2 | m/s^2] (default: zeros)')
+    parser.add_argument('--degrees', action='store_true',
+                        help='revolute joint values are in degrees (deg, deg/s, deg/s^2)')
+    parser.add_argument('--precision', type=int, default=4, metavar='N',
+                        help='decimals in the text output (default: 4)')
+    parser.add_argument('--json', action='store_true',
+                        help='print one JSON object (joint_names, M, C, g, tau; full precision)')
+    return parser
+
+
+def _format_matrix(matrix: np.ndarray, precision: int) -> str:
+    return np.array2string(matrix, precision=precision, floatmode='fixed', suppress_small=True,
+                           max_line_width=200, sign=' ')
+
+
+def main(argv=None) -> int:
+    """
+    Run the tool.
+
+    :param argv: arguments without the program name (default: ``sys.argv[1:]``).
+    :return: the exit code: 0 on success, 1 on a configuration or value error.
+    """
+    args = build_parser().parse_args(argv)
+    if args.precision < 0:
+        print('compute_torques: error: --precision: must be >= 0', file=sys.stderr)
+        return 1
+    try:
+        model = load_model(args.params_file)
+        zeros = ','.join(['0'] * model.dof)
+        q = _parse_values(args.position, 'position', model)
+        qd = _parse_values(args.velocity or zeros, 'velocity', model)
+        qdd = _parse_values(args.acceleration or zeros, 'acceleration', model)
+    except ConfigError as error:
+        print(f'compute_torques: error: {error}', file=sys.stderr)
+        return 1
+    for warning in model_warnings(model):
+        print(f'compute_torques: warning: {warning}', file=sys.stderr)
+    if args.degrees:
+        revolute = model.revolute_mask
+        for values in (q, qd, qdd):
+            values[revolute] = np.radians(values[revolute])
+
+    mass, coriolis = mass_and_coriolis(model, q, qd)
+    gravity = gravity_vector(model, q)
+    tau = inverse_dynamics(model, q, qd, qdd)
+    if args.json:
+        print(json.dumps({
+            'joint_names': list(model.joint_names),
+            'M': mass.tolist(),
+            'C': coriolis.tolist(),
+            'g': gravity.tolist(),
+            'tau': tau.tolist(),
+        }))
+        return 0
+    print('joints: ' + ' '.join(model.joint_names))
+    for label, value in (('M', mass), ('C', coriolis), ('g', gravity), ('tau', tau)):
+        text = _format_matrix(value, args.precision)
+        if value.ndim == 2:
+            print(f'{label} =\n{text}')
+        else:
+            print(f'{label} = {text}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,146 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The compute_torques command line tool, end to end as a subprocess."""
+
+import json
+import math
+import os
+from pathlib import Path
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+SEED = str(CONFIG / 'seed_robot.yaml')
+POSITION = '--position=' + ','.join(repr(value) for value in (
+    math.radians(50), math.radians(30), 0.15, math.radians(90), math.radians(-30),
+    math.radians(10)))
+VELOCITY = '--velocity=0.2,0.3,0,0,0,0'
+ACCELERATION = '--acceleration=0.10,0.15,0.10,0.07,0.06,0.12'
+
+
+def _executable():
+    found = shutil.which('compute_torques', path=os.path.dirname(sys.executable))
+    assert found, 'compute_torques is not installed next to the test interpreter'
+    return found
+
+
+def run(*args):
+    return subprocess.run([_executable(), *args], capture_output=True, text=True, timeout=120)
+
+
+def test_json_output_at_the_seed_state_gives_the_seed_numbers():
+    result = run('--params-file', SEED, POSITION, VELOCITY, ACCELERATION, '--json')
+    assert result.returncode == 0, result.stderr
+    output = json.loads(result.stdout)
+    assert set(output) == {'joint_names', 'M', 'C', 'g', 'tau'}
+    assert output['joint_names'] == [f'joint{index}' for index in range(1, 7)]
+    assert np.shape(output['M']) == (6, 6)
+    assert output['M'][0][0] == pytest.approx(1.2237665680, abs=1e-9)
+    assert output['C'][0][:2] == pytest.approx([-0.0312, -0.0520], abs=1e-9)
+    assert output['g'][:2] == pytest.approx([7.4528191353, 3.5432563357], abs=1e-9)
+    assert output['tau'] == pytest.approx(
+        [7.7023057847, 3.7665096641, 0.42, 0.00908, 0.0086, 0.001], abs=1e-9)
+
+
+def test_text_output_is_laid_out_like_the_seed_printout():
+    result = run('--params-file', SEED, POSITION, VELOCITY, ACCELERATION)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0] == 'joints: joint1 joint2 joint3 joint4 joint5 joint6'
+    assert lines[1] == 'M ='
+    assert lines[2] == '[[ 1.2238  0.9716  0.0000  0.0235  0.0220  0.0020]'
+    assert lines[8] == 'C ='
+    assert lines[9] == '[[-0.0312 -0.0520  0.0000  0.0000  0.0000  0.0000]'
+    assert lines[15] == 'g = [ 7.4528  3.5433  0.0000  0.0000  0.0000  0.0000]'
+    assert lines[16] == 'tau = [ 7.7023  3.7665  0.4200  0.0091  0.0086  0.0010]'
+    assert len(lines) == 17
+    assert 'triangle inequality' in result.stderr
+
+
+def test_precision_and_degrees():
+    result = run('--params-file', SEED, '--position=50,30,0.15,90,-30,10', '--degrees',
+                 '--velocity=0,0,0,0,0,0', '--precision', '6')
+    assert result.returncode == 0, result.stderr
+    assert 'g = [ 7.452819  3.543256  0.000000' in result.stdout
+
+
+def test_velocity_and_acceleration_default_to_zero():
+    result = run('--params-file', SEED, POSITION, '--json')
+    output = json.loads(result.stdout)
+    assert output['tau'] == pytest.approx(output['g'], abs=1e-12)
+    assert np.count_nonzero(output['C']) == 0
+
+
+def test_negative_values_in_equals_form():
+    result = run('--params-file', str(CONFIG / 'planar_2r.yaml'), '--position=-0.5,-1e-1',
+                 '--json')
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)['joint_names'] == ['shoulder', 'elbow']
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--params-file', 'no/such/file.yaml', '--position=0'],
+     'no/such/file.yaml: cannot read: No such file or directory'),
+    (['--params-file', SEED, '--position=0,0,0'],
+     '--position: expected 6 values (joints joint1, joint2, joint3, joint4, joint5, joint6), '
+     "got 3: '0,0,0'"),
+    (['--params-file', SEED, POSITION, '--velocity=0,0,0,0,0,x'],
+     "--velocity: expected 6 comma-separated numbers, got '0,0,0,0,0,x'"),
+    (['--params-file', SEED, POSITION, '--acceleration=0,0,0,0,0,nan'],
+     "--acceleration: values must be finite, got '0,0,0,0,0,nan'"),
+    (['--params-file', SEED, POSITION, '--precision', '-1'], '--precision: must be >= 0'),
+])
+def test_errors_print_one_line_and_exit_1(args, message):
+    result = run(*args)
+    assert result.returncode == 1
+    assert result.stdout == ''
+    assert result.stderr.strip() == f'compute_torques: error: {message}'
+    assert 'Traceback' not in result.stderr
+
+
+def test_bad_config_names_the_parameter(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(Path(SEED).read_text().replace('mass: 2.0', 'mass: -2.0'))
+    result = run('--params-file', str(bad), '--position=0,0,0,0,0,0')
+    assert result.returncode == 1
+    assert result.stderr.strip() == (
+        f'compute_torques: error: {bad}: joint2.mass: must be >= 0 (0 for a massless link), '
+        'got -2.0')
+
+
+def test_usage_errors_exit_non_zero_without_traceback():
+    result = run('--position=0')
+    assert result.returncode == 2
+    assert 'the following arguments are required: --params-file' in result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+def test_core_and_tools_never_import_ros():
+    code = ('import sys\n'
+            'import inverse_dynamics, inverse_dynamics.compute_torques, inverse_dynamics.options\n'
+            'import inverse_dynamics.dynamics, inverse_dynamics.model\n'
+            'for name in ("inverse_dynamics.urdf", "inverse_dynamics.urdf_to_params"):\n'
+            '    __import__(name)\n'
+            'leaked = sorted(m for m in sys.modules if m.split(".")[0] in '
+            '("rclpy", "rcl_interfaces", "sensor_msgs", "std_msgs", "diagnostic_msgs"))\n'
+            'print(leaked)\n')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == '[]'

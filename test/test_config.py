@@ -1,0 +1,225 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Config validation: one table of malformed inputs, each with the message it must give."""
+
+import copy
+from pathlib import Path
+
+from inverse_dynamics import (
+    ConfigError,
+    inverse_dynamics,
+    load_model,
+    load_parameters_file,
+    model_from_parameters,
+    model_to_parameters,
+    model_warnings,
+)
+from inverse_dynamics.model import flatten_parameters
+import numpy as np
+import pytest
+import yaml
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+
+VALID = {
+    'joints': ['shoulder', 'slide'],
+    'gravity': [0.0, 0.0, -9.81],
+    'shoulder': {
+        'type': 'revolute', 'axis': [0.0, 0.0, 1.0], 'origin_xyz': [0.0, 0.0, 0.1],
+        'origin_rpy': [0.0, 0.0, 0.0], 'mass': 2.0, 'com': [0.1, 0.0, 0.0],
+        'inertia': {'ixx': 0.01, 'iyy': 0.02, 'izz': 0.02}, 'effort_limit': 50.0,
+    },
+    'slide': {'type': 'prismatic', 'axis': [1.0, 0.0, 0.0], 'mass': 1.0},
+}
+
+
+def _changed(path, value):
+    tree = copy.deepcopy(VALID)
+    *parents, last = path.split('.')
+    node = tree
+    for key in parents:
+        node = node[key]
+    if value is DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return tree
+
+
+DELETE = object()
+
+MALFORMED = [
+    # (what, tree, expected message fragment)
+    ('no joints', _changed('joints', DELETE), 'bad.yaml: joints: missing'),
+    ('empty chain', _changed('joints', []), 'joints: must list at least one joint'),
+    ('joints not a list', _changed('joints', 'shoulder'), 'joints: must be a list'),
+    ('duplicate joint', _changed('joints', ['shoulder', 'shoulder']),
+     'duplicate joint names: shoulder'),
+    ('bad joint name', _changed('joints', ['shoulder', 'slide', 'wrist-1']),
+     'joint names must be letters, digits and underscores'),
+    ('reserved name', _changed('joints', ['gravity']), "'gravity' is a reserved parameter"),
+    ('listed joint without data', _changed('joints', ['shoulder', 'slide', 'elbow']),
+     'elbow.type: missing (required)'),
+    ('unknown top-level key', _changed('gravty', [0.0, 0.0, -9.81]),
+     'gravty: unknown parameter'),
+    ('unknown joint key', _changed('shoulder.masss', 2.0),
+     'shoulder.masss: unknown parameter; a joint takes'),
+    ('unknown inertia key', _changed('shoulder.inertia.izx', 0.0),
+     'shoulder.inertia.izx: unknown parameter'),
+    ('missing mass', _changed('slide.mass', DELETE), 'slide.mass: missing (required)'),
+    ('missing axis', _changed('slide.axis', DELETE), 'slide.axis: missing (required)'),
+    ('bad type', _changed('slide.type', 'spherical'),
+     "slide.type: must be one of revolute, prismatic, got 'spherical'"),
+    ('negative mass', _changed('shoulder.mass', -1.0), 'shoulder.mass: must be >= 0'),
+    ('mass is a string', _changed('shoulder.mass', 'heavy'),
+     "shoulder.mass: must be a number, got 'heavy'"),
+    ('mass is a bool', _changed('shoulder.mass', True), 'shoulder.mass: must be a number'),
+    ('non-finite mass', _changed('shoulder.mass', float('nan')),
+     'shoulder.mass: must be finite, got nan'),
+    ('infinite inertia', _changed('shoulder.inertia.izz', float('inf')),
+     'shoulder.inertia.izz: must be finite'),
+    ('zero axis', _changed('shoulder.axis', [0.0, 0.0, 0.0]),
+     'shoulder.axis: must be a non-zero vector'),
+    ('short axis', _changed('shoulder.axis', [0.0, 1.0]),
+     'shoulder.axis: must be a list of 3 numbers, got 2'),
+    ('axis not a list', _changed('shoulder.axis', 1.0),
+     'shoulder.axis: must be a list of 3 numbers'),
+    ('mixed int and float list', _changed('shoulder.origin_xyz', [0.0, 0, 1]),
+     'shoulder.origin_xyz: mixes integers and floats'),
+    ('gravity of wrong length', _changed('gravity', [0.0, -9.81]),
+     'gravity: must be a list of 3 numbers, got 2'),
+    ('inertia not positive semi-definite', _changed('shoulder.inertia.ixy', 0.5),
+     'shoulder.inertia: must be positive semi-definite'),
+    ('negative moment', _changed('shoulder.inertia.ixx', -0.01),
+     'shoulder.inertia: must be positive semi-definite'),
+    ('massless link with inertia', _changed('shoulder.mass', 0.0),
+     'shoulder.inertia: must be zero for a massless link'),
+    ('zero effort limit', _changed('shoulder.effort_limit', 0.0),
+     'shoulder.effort_limit: must be > 0, got 0.0'),
+    ('data for an unlisted joint', _changed('elbow', {'type': 'revolute'}),
+     'elbow.type: unknown parameter (not a joint listed in joints'),
+]
+
+
+@pytest.mark.parametrize('tree, message', [case[1:] for case in MALFORMED],
+                         ids=[case[0] for case in MALFORMED])
+def test_malformed_config_is_rejected_with_its_message(tree, message):
+    with pytest.raises(ConfigError) as raised:
+        model_from_parameters(flatten_parameters(tree), 'bad.yaml')
+    text = str(raised.value)
+    assert message in text
+    assert text.startswith('bad.yaml: ')
+
+
+def test_valid_config_loads_with_defaults_filled_in():
+    model = model_from_parameters(flatten_parameters(VALID), 'ok.yaml')
+    assert model.joint_names == ('shoulder', 'slide')
+    slide = model.joints[1]
+    assert slide.is_prismatic
+    np.testing.assert_array_equal(slide.origin_xyz, [0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(slide.inertia, np.zeros((3, 3)))
+    assert slide.effort_limit == float('inf')
+    np.testing.assert_array_equal(model.effort_limits, [50.0, float('inf')])
+
+
+def test_integers_are_accepted_where_floats_are_expected():
+    tree = copy.deepcopy(VALID)
+    tree['shoulder'].update({'mass': 2, 'axis': [0, 0, 1], 'origin_xyz': [0, 0, 1],
+                             'inertia': {'ixx': 1, 'iyy': 1, 'izz': 1}})
+    tree['gravity'] = [0, 0, -10]
+    model = model_from_parameters(flatten_parameters(tree), 'ints.yaml')
+    assert model.joints[0].mass == 2.0
+    assert model.gravity.dtype == np.float64
+
+
+def test_axis_is_normalised():
+    model = model_from_parameters(flatten_parameters(_changed('shoulder.axis', [0.0, 3.0, 4.0])))
+    np.testing.assert_allclose(model.joints[0].axis, [0.0, 0.6, 0.8])
+
+
+def test_model_arrays_are_immutable():
+    model = load_model(CONFIG / 'seed_robot.yaml')
+    with pytest.raises(ValueError):
+        model.joints[0].com[0] = 1.0
+    with pytest.raises(ValueError):
+        model.packed[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        model.gravity = np.zeros(3)
+
+
+def test_node_options_and_ros_parameters_are_not_model_keys():
+    parameters = flatten_parameters(VALID)
+    parameters.update({'acceleration_source': 'zero', 'use_sim_time': False,
+                       'qos_overrides./joint_states.subscription.depth': 5})
+    assert model_from_parameters(parameters).dof == 2
+
+
+def test_triangle_inequality_violation_is_a_warning_not_an_error():
+    seed = load_model(CONFIG / 'seed_robot.yaml')
+    (warning,) = model_warnings(seed)
+    assert 'joint1, joint2, joint3, joint4, joint5, joint6' in warning
+    assert 'triangle inequality' in warning
+    assert model_warnings(model_from_parameters(flatten_parameters(VALID))) == []
+
+
+def _write(tmp_path, text, name='robot.yaml'):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize('text, message', [
+    ('inverse_dynamics: [1, 2', 'not valid YAML'),
+    ('- 1\n- 2\n', 'must be a ROS 2 parameter file'),
+    ('other_node:\n  ros__parameters:\n    joints: [a]\n', 'no parameters for node'),
+    ('inverse_dynamics:\n  joints: [a]\n', 'must hold exactly one key, ros__parameters'),
+    ('inverse_dynamics:\n  ros__parameters: 3\n', 'ros__parameters: must be a map'),
+])
+def test_malformed_file_is_rejected_with_its_message(tmp_path, text, message):
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError, match=message) as raised:
+        load_model(path)
+    assert str(raised.value).startswith(str(path))
+
+
+def test_missing_file_names_the_file(tmp_path):
+    with pytest.raises(ConfigError, match='missing.yaml: cannot read'):
+        load_model(tmp_path / 'missing.yaml')
+
+
+def test_wildcard_and_namespaced_entries_apply_in_file_order(tmp_path):
+    tree = copy.deepcopy(VALID)
+    document = {
+        '/**': {'ros__parameters': tree},
+        '/arm/inverse_dynamics': {'ros__parameters': {'slide': {'mass': 4.0}}},
+        'robot_state_publisher': {'ros__parameters': {'robot_description': '<robot/>'}},
+    }
+    path = _write(tmp_path, yaml.safe_dump(document))
+    parameters = load_parameters_file(path)
+    assert parameters['slide.mass'] == 4.0
+    assert 'robot_description' not in parameters
+    assert load_model(path).joints[1].mass == 4.0
+
+
+@pytest.mark.parametrize('name', ['seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml'])
+def test_model_to_parameters_round_trips(tmp_path, name):
+    model = load_model(CONFIG / name)
+    document = {'inverse_dynamics': {'ros__parameters': model_to_parameters(model)}}
+    again = load_model(_write(tmp_path, yaml.safe_dump(document)))
+    rng = np.random.default_rng(1)
+    q, qd, qdd = rng.uniform(-1, 1, (3, model.dof))
+    np.testing.assert_array_equal(inverse_dynamics(again, q, qd, qdd),
+                                  inverse_dynamics(model, q, qd, qdd))
+    assert again.joint_names == model.joint_names
