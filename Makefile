@@ -24,7 +24,7 @@ $(VENV)/.test-installed: $(VENV)/.runtime-installed requirements-test.txt
 	touch $@
 
 demo: $(VENV)/.runtime-installed
-	$(PY) -m inverse_dynamics.demo
+	$(PY) scripts/demo.py
 
 test: $(VENV)/.test-installed
 	$(PY) -m pytest -ra

@@ -19,5 +19,5 @@ import pytest
 @pytest.mark.linter
 @pytest.mark.pep257
 def test_pep257():
-    rc = main(argv=['inverse_dynamics', 'test', 'benchmarks', 'setup.py'])
+    rc = main(argv=['inverse_dynamics', 'test', 'benchmarks', 'scripts', 'setup.py'])
     assert rc == 0, 'Found code style errors / warnings'

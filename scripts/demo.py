@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Demo: run inverse_dynamics_node on the seed robot and show the torques it publishes.
+
+Starts the node with config/seed_robot.yaml, publishes a short JointState trajectory with the
+seed document's constant accelerations that passes through the seed state at t = 0, prints
+each joint_torques message as ``ros2 topic echo`` would, then a summary comparing the torques at
+t = 0 with the document's printed tau, and stops the node with SIGINT. ``make demo`` runs it.
+"""
+
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import rclpy
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import JointState
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / 'config' / 'seed_robot.yaml'
+JOINTS = [f'joint{index}' for index in range(1, 7)]
+SEED_Q = [math.radians(50), math.radians(30), 0.15, math.radians(90), math.radians(-30),
+          math.radians(10)]
+SEED_QD = [0.2, 0.3, 0.0, 0.0, 0.0, 0.0]
+SEED_QDD = [0.10, 0.15, 0.10, 0.07, 0.06, 0.12]
+SEED_TAU = [7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010]
+PERIOD = 0.05
+STEPS = range(-5, 6)
+
+
+def _node_command():
+    script = Path(sys.executable).with_name('inverse_dynamics_node')
+    program = [str(script)] if script.exists() else [sys.executable, '-m', 'inverse_dynamics.node']
+    return program + ['--ros-args', '--params-file', str(CONFIG)]
+
+
+def _state(t):
+    """Return q, qd at time t [s] of q(t) = q0 + qd0 t + qdd0 t^2 / 2."""
+    q = [q0 + v0 * t + 0.5 * a0 * t * t for q0, v0, a0 in zip(SEED_Q, SEED_QD, SEED_QDD)]
+    qd = [v0 + a0 * t for v0, a0 in zip(SEED_QD, SEED_QDD)]
+    return q, qd
+
+
+def _wait_for(node, condition, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        rclpy.spin_once(node, timeout_sec=0.05)
+    return False
+
+
+def _echo(message):
+    stamp = message.header.stamp
+    print('header:')
+    print(f'  stamp: {{sec: {stamp.sec}, nanosec: {stamp.nanosec}}}')
+    print(f'name: [{", ".join(message.name)}]')
+    print('effort: [' + ', '.join(f'{value:.4f}' for value in message.effort) + ']')
+    print('---')
+
+
+def main():
+    """Run the demo; return the exit code."""
+    # DDS discovery stays on this machine unless the caller chose otherwise; rcl reads these
+    # when the context is initialised, and the node process inherits them.
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_DOMAIN_ID', '58')
+    print(f'Starting inverse_dynamics_node with {CONFIG.relative_to(ROOT)} '
+          f'(ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, discovery '
+          f'{os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}) ...', flush=True)
+    node_process = subprocess.Popen(_node_command(), stdout=subprocess.PIPE,
+                                    stderr=subprocess.STDOUT, text=True)
+    rclpy.init()
+    node = rclpy.create_node('inverse_dynamics_demo')
+    received = {}
+    node.create_subscription(JointState, 'joint_torques',
+                             lambda message: received.setdefault(
+                                 (message.header.stamp.sec, message.header.stamp.nanosec),
+                                 message), qos_profile_sensor_data)
+    publisher = node.create_publisher(JointState, 'joint_states', 10)
+    code = 1
+    try:
+        if not _wait_for(node, lambda: publisher.get_subscription_count() > 0
+                         and node.count_publishers('joint_torques') > 0, 60.0):
+            print('The node did not come up within 60 s.', file=sys.stderr)
+            return 1
+        print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
+              'on /joint_states: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the seed '
+              'state at t = 0.\nThe node differentiates the velocities to get accelerations '
+              '(zero for the first message, which has no predecessor).\n', flush=True)
+        base = node.get_clock().now().nanoseconds
+        sent = []
+        for step in STEPS:
+            t = step * PERIOD
+            q, qd = _state(t)
+            message = JointState()
+            stamp_ns = base + round((step - STEPS[0]) * PERIOD * 1e9)
+            message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10 ** 9)
+            message.name = JOINTS
+            message.position = q
+            message.velocity = qd
+            publisher.publish(message)
+            sent.append((step, divmod(stamp_ns, 10 ** 9)))
+            _wait_for(node, lambda: divmod(stamp_ns, 10 ** 9) in received, 2.0)
+            if divmod(stamp_ns, 10 ** 9) in received:
+                print(f'# t = {t:+.2f} s')
+                _echo(received[divmod(stamp_ns, 10 ** 9)])
+            time.sleep(PERIOD / 2)
+        answered = sum(1 for _, stamp in sent if stamp in received)
+        at_seed = received.get(dict(sent)[0])
+        if at_seed is None:
+            print(f'Received {answered}/{len(sent)} torque messages; none for t = 0.')
+            return 1
+        error = max(abs(value - printed) for value, printed in zip(at_seed.effort, SEED_TAU))
+        print(f'Summary: {answered}/{len(sent)} torque messages received. At the seed state '
+              f'(t = 0) tau = [{", ".join(f"{value:.4f}" for value in at_seed.effort)}] N m / N; '
+              f'the seed document prints [{", ".join(f"{value:.4f}" for value in SEED_TAU)}] '
+              f'(largest difference {error:.1e}).')
+        code = 0 if answered == len(sent) and error < 5e-5 else 1
+        return code
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        node_process.send_signal(signal.SIGINT)
+        try:
+            output, _ = node_process.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            node_process.kill()
+            output, _ = node_process.communicate()
+        print(f'Stopped the node (exit code {node_process.returncode}).')
+        if code != 0 or node_process.returncode != 0:
+            print('Node output:\n' + output, file=sys.stderr)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
