@@ -35,6 +35,7 @@ class NodeOption:
     description: str
     choices: Tuple[str, ...] = ()
     minimum: Optional[float] = None
+    read_only: bool = False
 
     def check(self, value):
         """
@@ -70,8 +71,9 @@ NODE_OPTIONS = (
         'model_source', 'parameters',
         'Where the robot model comes from: "parameters" (joints, gravity and one map per joint '
         'in this node\'s parameters) or "robot_description" (a URDF received on the '
-        'robot_description topic, converted between base_link and tip_link).',
-        choices=('parameters', 'robot_description')),
+        'robot_description topic, converted between base_link and tip_link). Read-only: fixed '
+        'at start-up.',
+        choices=('parameters', 'robot_description'), read_only=True),
     NodeOption(
         'base_link', '',
         'robot_description mode: first link of the chain (empty: the URDF root).'),
@@ -96,7 +98,7 @@ NODE_OPTIONS = (
     NodeOption(
         'max_stamp_gap', 0.1,
         'Largest header stamp step [s] across which differentiation continues; a larger gap, '
-        'a repeated or a backwards stamp restarts it.',
+        'a repeated or a backwards stamp restarts it (0: no limit on the gap).',
         minimum=0.0),
     NodeOption(
         'include_inertia', True, 'Add the inertial term M(q) qdd to the published efforts.'),

@@ -1,0 +1,374 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The node in-process over real DDS: efforts against the core, bad input, parameters, modes."""
+
+from pathlib import Path
+
+from conftest import TIMEOUT, unique_namespace, wait_for
+from inverse_dynamics import (
+    ConfigError,
+    gravity_vector,
+    inverse_dynamics,
+    load_model,
+    load_parameters_file,
+    mass_and_coriolis,
+    model_from_parameters,
+)
+import numpy as np
+import pytest
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+SEED = load_parameters_file(CONFIG / 'seed_robot.yaml')
+SEED_MODEL = load_model(CONFIG / 'seed_robot.yaml')
+JOINTS = SEED_MODEL.joint_names
+# The seed state (reference/SEED_CASE.md): q [rad, rad, m, rad, rad, rad], qd [rad/s, m/s].
+Q = np.array([0.8726646259971648, 0.5235987755982988, 0.15, 1.5707963267948966,
+              -0.5235987755982988, 0.17453292519943295])
+QD = np.array([0.2, 0.3, 0.0, 0.0, 0.0, 0.0])
+# C(q, qd) qd + g(q) at the seed state, as the seed document's numbers give it [N m, N].
+SEED_C_QD_PLUS_G = np.array([7.43097914, 3.54741634, 0.0, 0.0, 0.0, 0.0])
+# Input order: shuffled, with joints that are not in the model.
+SHUFFLED = ('gripper_finger', 'joint4', 'joint1', 'joint6', 'camera_pan', 'joint3', 'joint5',
+            'joint2')
+
+
+def joint_state(q=Q, qd=QD, stamp_ns=1_000_000_000, order=SHUFFLED, extra=(0.25, -1.5),
+                frame_id='base'):
+    """Return a JointState of model-order ``q``, ``qd`` sent in ``order`` (None: no velocity)."""
+    from sensor_msgs.msg import JointState
+
+    message = JointState()
+    message.header.stamp.sec, message.header.stamp.nanosec = divmod(int(stamp_ns), 10**9)
+    message.header.frame_id = frame_id
+    extras = iter(extra * len(order))
+    values = {name: (float(q[i]), None if qd is None else float(qd[i]))
+              for i, name in enumerate(JOINTS)}
+    message.name = list(order)
+    message.position = [values[name][0] if name in values else next(extras) for name in order]
+    if qd is not None:
+        message.velocity = [values[name][1] if name in values else 0.5 for name in order]
+    return message
+
+
+def seed_parameters(**changes):
+    parameters = dict(SEED)
+    parameters.update(changes)
+    return parameters
+
+
+def assert_answer(answer, expected, q=Q, qd=QD, stamp_ns=None, tolerance=1e-9):
+    torques, commands = answer
+    assert tuple(torques.name) == JOINTS
+    np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=tolerance)
+    np.testing.assert_allclose(commands.data, expected, rtol=0, atol=tolerance)
+    np.testing.assert_allclose(torques.position, q, rtol=0, atol=0)
+    np.testing.assert_allclose(torques.velocity, qd, rtol=0, atol=0)
+    if stamp_ns is not None:
+        stamp = torques.header.stamp
+        assert stamp.sec * 10**9 + stamp.nanosec == stamp_ns
+
+
+def test_seed_state_with_zero_acceleration_gives_the_seed_numbers(make_node):
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    answer = probe.connect(joint_state(stamp_ns=1_234_567_890))
+    expected = inverse_dynamics(SEED_MODEL, Q, QD, np.zeros(6))
+    np.testing.assert_allclose(expected, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    assert_answer(answer, expected, stamp_ns=1_234_567_890)
+    np.testing.assert_allclose(answer[0].effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    assert answer[0].header.frame_id == 'base'
+    assert sum(node.drop_counts.values()) == 0
+
+
+def test_differentiated_acceleration_equals_the_core(make_node):
+    node, probe = make_node(SEED)
+    first = probe.connect(joint_state(stamp_ns=2_000_000_000))
+    # The first sample has no acceleration yet: tau = C qd + g.
+    assert_answer(first, inverse_dynamics(SEED_MODEL, Q, QD, np.zeros(6)))
+    qd2 = QD + np.array([0.004, -0.002, 0.01, 0.02, -0.03, 0.006])
+    q2 = Q + 0.001
+    second = probe.exchange(joint_state(q=q2, qd=qd2, stamp_ns=2_002_000_000))
+    qdd = (qd2 - QD) / 0.002
+    assert_answer(second, inverse_dynamics(SEED_MODEL, q2, qd2, qdd), q=q2, qd=qd2,
+                  stamp_ns=2_002_000_000)
+
+
+def test_best_effort_publisher_is_answered(make_node):
+    node, probe = make_node(seed_parameters(acceleration_source='zero'), reliable_input=False)
+    assert_answer(probe.connect(joint_state()), SEED_C_QD_PLUS_G, tolerance=1e-8)
+
+
+def test_default_robot_without_joints_parameter(make_node):
+    node, probe = make_node({'acceleration_source': 'zero', 'joint2.mass': 2.5})
+    # The embedded seed robot, with the one override applied on top.
+    expected_model = model_from_parameters(seed_parameters(**{'joint2.mass': 2.5}))
+    assert node.model.joint_names == JOINTS
+    np.testing.assert_array_equal(node.model.packed, expected_model.packed)
+    assert_answer(probe.connect(joint_state()),
+                  inverse_dynamics(expected_model, Q, QD, np.zeros(6)))
+
+
+def _without(name):
+    def change(message):
+        index = list(message.name).index(name)
+        message.name = [n for i, n in enumerate(message.name) if i != index]
+        message.position = [v for i, v in enumerate(message.position) if i != index]
+        message.velocity = [v for i, v in enumerate(message.velocity) if i != index]
+    return change
+
+
+def _set(field, name, value):
+    def change(message):
+        values = list(getattr(message, field))
+        values[list(message.name).index(name)] = value
+        setattr(message, field, values)
+    return change
+
+
+def _duplicate(message):
+    message.name = list(message.name) + ['joint2']
+    message.position = list(message.position) + [0.0]
+    message.velocity = list(message.velocity) + [0.0]
+
+
+def _assign(field, value):
+    def change(message):
+        setattr(message, field, value)
+    return change
+
+
+def _empty(message):
+    message.name, message.position, message.velocity = [], [], []
+
+
+BAD_MESSAGES = {
+    'missing joint': (_without('joint3'), 'missing_joint'),
+    'no names at all': (_empty, 'missing_joint'),
+    'duplicate name': (_duplicate, 'duplicate_names'),
+    'position shorter than name': (_assign('position', [0.1] * 7), 'length_mismatch'),
+    'velocity longer than name': (_assign('velocity', [0.1] * 9), 'length_mismatch'),
+    'effort of another length': (_assign('effort', [0.0, 1.0]), 'length_mismatch'),
+    'empty velocity': (_assign('velocity', []), 'missing_velocity'),
+    'NaN position': (_set('position', 'joint5', float('nan')), 'non_finite'),
+    'infinite velocity': (_set('velocity', 'joint2', float('-inf')), 'non_finite'),
+    'overflowing efforts': (_set('velocity', 'joint1', 1e200), 'non_finite_effort'),
+}
+
+
+@pytest.mark.parametrize('case', BAD_MESSAGES)
+def test_bad_message_is_dropped_and_counted(make_node, case):
+    change, reason = BAD_MESSAGES[case]
+    node, probe = make_node(SEED)
+    probe.connect(joint_state(stamp_ns=3_000_000_000))
+    before = node.drop_counts
+    bad = joint_state(stamp_ns=3_001_000_000)
+    change(bad)
+    probe.publisher.publish(bad)
+    assert wait_for(lambda: node.drop_counts[reason] == before[reason] + 1), node.drop_counts
+    assert sum(node.drop_counts.values()) == sum(before.values()) + 1
+    # The drop did not touch the differentiation: the next good message differences against
+    # the last accepted one (3.000 s), and it is the only message answered since.
+    published = probe.counts()
+    qd = QD + 0.01
+    answer = probe.exchange(joint_state(qd=qd, stamp_ns=3_002_000_000))
+    assert probe.counts() == (published[0] + 1, published[1] + 1)
+    assert_answer(answer, inverse_dynamics(SEED_MODEL, Q, qd, (qd - QD) / 0.002), qd=qd,
+                  stamp_ns=3_002_000_000)
+
+
+def test_non_finite_values_of_unrelated_joints_are_ignored(make_node):
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    answer = probe.connect(joint_state(extra=(float('nan'), float('inf'))))
+    assert_answer(answer, SEED_C_QD_PLUS_G, tolerance=1e-8)
+    assert sum(node.drop_counts.values()) == 0
+
+
+def _set_parameters_over_dds(probe, namespace, parameters):
+    """Call the node's set_parameters service like ``ros2 param set`` does; return results."""
+    from rcl_interfaces.srv import SetParameters
+
+    client = probe.node.create_client(SetParameters, f'{namespace}/inverse_dynamics/'
+                                                     'set_parameters')
+    try:
+        assert client.wait_for_service(timeout_sec=TIMEOUT)
+        future = client.call_async(SetParameters.Request(
+            parameters=[parameter.to_parameter_msg() for parameter in parameters]))
+        assert wait_for(future.done)
+        return future.result().results
+    finally:
+        probe.node.destroy_client(client)
+
+
+def test_live_parameter_change_accepted_over_the_parameter_service(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    probe.connect(joint_state())
+    namespace = node.get_namespace()
+    # An integer for a double parameter, as `ros2 param set joint2.mass 3` sends it.
+    results = _set_parameters_over_dds(probe, namespace, [Parameter('joint2.mass', value=3)])
+    assert results[0].successful, results[0].reason
+    heavier = model_from_parameters(seed_parameters(**{'joint2.mass': 3.0}))
+    expected = inverse_dynamics(heavier, Q, QD, np.zeros(6))
+    assert not np.allclose(expected, SEED_C_QD_PLUS_G, atol=1e-3)
+    assert_answer(probe.exchange(joint_state()), expected)
+    # A float option given as an integer is accepted too (converted before the type check).
+    results = _set_parameters_over_dds(probe, namespace, [Parameter('max_stamp_gap', value=1)])
+    assert results[0].successful, results[0].reason
+    assert node.get_parameter('max_stamp_gap').value == 1.0
+
+
+REJECTED = {
+    'negative mass': ('joint2.mass', -1.0, 'joint2.mass: must be >= 0'),
+    'mass of the wrong type': ('joint2.mass', 'heavy', 'joint2.mass: must be a number'),
+    'zero axis': ('joint4.axis', [0.0, 0.0, 0.0], 'joint4.axis: must be a non-zero vector'),
+    'unknown mode': ('acceleration_source', 'guess', 'acceleration_source: must be one of'),
+    'negative filter': ('acceleration_filter_hz', -3.0, 'acceleration_filter_hz: must be >='),
+    'read-only model source': ('model_source', 'robot_description', 'read-only'),
+}
+
+
+@pytest.mark.parametrize('case', REJECTED)
+def test_live_parameter_change_rejected_keeps_the_old_model(make_node, case):
+    from rclpy.parameter import Parameter
+
+    name, value, reason = REJECTED[case]
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    probe.connect(joint_state())
+    old = node.get_parameter(name).value
+    result = node.set_parameters([Parameter(name, value=value)])[0]
+    assert not result.successful
+    assert reason in result.reason
+    assert node.get_parameter(name).value == old
+    assert_answer(probe.exchange(joint_state()), SEED_C_QD_PLUS_G, tolerance=1e-8)
+
+
+SWITCHES = [
+    # (include_inertia, include_coriolis, include_gravity)
+    (True, True, True),
+    (False, False, True),   # gravity compensation
+    (True, True, False),
+    (True, False, True),
+    (False, True, False),
+]
+
+
+def test_term_switches(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(SEED)
+    probe.connect(joint_state(stamp_ns=4_000_000_000))
+    mass, coriolis = mass_and_coriolis(SEED_MODEL, Q, QD)
+    qd2 = QD + np.array([0.01, 0.02, 0.03, -0.01, 0.02, 0.05])
+    qdd = (qd2 - QD) / 0.001
+    stamp = 5_000_000_000
+    for inertia, coriolis_term, gravity in SWITCHES:
+        results = node.set_parameters([
+            Parameter('include_inertia', value=inertia),
+            Parameter('include_coriolis', value=coriolis_term),
+            Parameter('include_gravity', value=gravity)])
+        assert all(result.successful for result in results)
+        probe.exchange(joint_state(stamp_ns=stamp))
+        answer = probe.exchange(joint_state(qd=qd2, stamp_ns=stamp + 1_000_000))
+        stamp += 1_000_000_000
+        expected = inverse_dynamics(SEED_MODEL, Q, qd2 if coriolis_term else np.zeros(6),
+                                    qdd if inertia else np.zeros(6), include_gravity=gravity)
+        assert_answer(answer, expected, qd=qd2)
+        if (inertia, coriolis_term, gravity) == (False, False, True):
+            np.testing.assert_allclose(answer[0].effort, gravity_vector(SEED_MODEL, Q),
+                                       rtol=0, atol=1e-9)
+        if (inertia, coriolis_term, gravity) == (True, True, True):
+            mass2, coriolis2 = mass_and_coriolis(SEED_MODEL, Q, qd2)
+            np.testing.assert_allclose(
+                answer[0].effort, mass2 @ qdd + coriolis2 @ qd2 + gravity_vector(SEED_MODEL, Q),
+                rtol=0, atol=1e-9)
+    assert mass.shape == coriolis.shape == (6, 6)
+
+
+def test_effort_limits_saturate_and_count(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(seed_parameters(**{
+        'acceleration_source': 'zero', 'joint1.effort_limit': 5.0,
+        'joint2.effort_limit': 100.0}))
+    torques, commands = probe.connect(joint_state())
+    expected = SEED_C_QD_PLUS_G.copy()
+    expected[0] = 5.0
+    np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(commands.data, expected, rtol=0, atol=1e-8)
+    assert node.saturation_counts.get('joint1', 0) >= 1
+    assert 'joint2' not in node.saturation_counts
+    count = node.saturation_counts['joint1']
+    assert node.set_parameters([Parameter('gravity', value=[0.0, 9.81, 0.0])])[0].successful
+    torques, _ = probe.exchange(joint_state())
+    flipped = inverse_dynamics(model_from_parameters(seed_parameters(
+        gravity=[0.0, 9.81, 0.0])), Q, QD, np.zeros(6))
+    assert flipped[0] < -5.0
+    assert torques.effort[0] == -5.0
+    np.testing.assert_allclose(torques.effort[1:], flipped[1:], rtol=0, atol=1e-9)
+    assert node.saturation_counts['joint1'] == count + 1
+
+
+def test_diagnostics_report_rates_times_drops_and_modes(make_node):
+    node, probe = make_node(seed_parameters(diagnostics_period=0.1))
+    probe.connect(joint_state())
+    bad = joint_state()
+    _without('joint6')(bad)
+    probe.publisher.publish(bad)
+    assert wait_for(lambda: node.drop_counts['missing_joint'] == 1)
+    name = f'{node.get_namespace()}/inverse_dynamics: inverse dynamics'
+
+    def report():
+        with probe.lock:
+            for array in reversed(probe.diagnostics):
+                for status in array.status:
+                    values = {item.key: item.value for item in status.values}
+                    if status.name == name and values.get('dropped.missing_joint') == '1':
+                        return status, values
+        return None
+
+    found = wait_for(report)
+    assert found, 'no diagnostics with the drop'
+    status, values = found
+    for key in ('input_rate_hz', 'compute_time_mean_us', 'compute_time_max_us',
+                'dropped.non_finite', 'saturated.joint1', 'differentiation_resets.gap'):
+        assert key in values
+    assert int(values['messages_published']) >= 1
+    assert values['velocity_source'] == 'message'
+    assert values['acceleration_source'] == 'differentiate'
+    assert values['include_gravity'] == 'True'
+    assert float(values['compute_time_max_us']) >= 0.0
+
+
+START_ERRORS = {
+    'negative mass': ({'joint2.mass': -1.0}, 'joint2.mass: must be >= 0'),
+    'unknown key': ({'joint2.colour': 'red'}, 'joint2.colour: unknown parameter'),
+    'unknown mode': ({'velocity_source': 'guess'}, 'velocity_source: must be one of'),
+    'bool option given a number': ({'include_gravity': 1}, 'include_gravity: must be a bool'),
+    'negative gap': ({'max_stamp_gap': -0.5}, 'max_stamp_gap: must be >= 0.0'),
+}
+
+
+@pytest.mark.parametrize('case', START_ERRORS)
+def test_invalid_start_configuration_raises_config_error(ros, case):
+    from inverse_dynamics.node import InverseDynamicsNode
+    from rclpy.parameter import Parameter
+
+    changes, message = START_ERRORS[case]
+    overrides = [Parameter(name, value=value) for name, value in seed_parameters(
+        **changes).items()]
+    with pytest.raises(ConfigError, match=message.replace('.', r'\.')) as raised:
+        InverseDynamicsNode(context=ros.context, namespace=unique_namespace(),
+                            parameter_overrides=overrides)
+    assert '\n' not in str(raised.value)
