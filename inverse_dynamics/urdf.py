@@ -1,0 +1,619 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+URDF import: the serial chain between two links of a URDF robot, as this package's parameters.
+
+URDF (http://wiki.ros.org/urdf/XML) puts each joint's frame at its child link's frame: the joint
+``origin`` is the pose of that frame in the parent link's frame (fixed-axis roll-pitch-yaw, the
+convention of :func:`inverse_dynamics.model.rpy_to_matrix`), the ``axis`` is in the joint frame,
+and a link's ``inertial/origin`` places its centre of mass and the axes of its inertia tensor
+(about the centre of mass) in the link frame. Units: m, rad, kg, kg m^2, N m or N.
+
+The conversion (the model of :mod:`inverse_dynamics.model`: joint ``i``'s origin in joint
+``i - 1``'s frame at q = 0, link ``i``'s mass, CoM and inertia in joint ``i``'s frame):
+
+- The chain is the path from the base link to the tip link; its movable joints (revolute,
+  continuous as revolute, prismatic) become the model's joints, in order.
+- Every other link is rigidly attached to the nearest chain joint above it: fixed joints keep
+  their pose, movable joints off the chain (past the tip, or on side branches) are locked at
+  q = 0 (a mimic joint at its offset), like a gripper that holds still. Their transforms fold
+  into the next chain joint's origin, and their bodies merge into that joint's body: masses
+  add, the CoM is the mass-weighted mean, and each inertia tensor is rotated into the joint
+  frame (R I R^T) and moved to the common CoM by the parallel-axis theorem
+  (I + m (|d|^2 E - d d^T)). Bodies above the first chain joint belong to the fixed base and
+  drop out; links outside the base link's subtree are ignored.
+- ``gravity`` is given in the base link's frame.
+
+The XML is read with the standard library's ElementTree: the subset of URDF that dynamics need
+(links, joints, inertials) is small, every element gets a specific error message this way, and
+no dependency is added. ElementTree resolves no external entities, and the bundled expat (2.4 or
+newer) limits entity expansion. Geometry (``visual``, ``collision``, ``package://`` meshes) and
+other elements (``transmission``, ``gazebo``, ``ros2_control``) are not read.
+"""
+
+from dataclasses import dataclass, field
+import math
+import re
+from typing import Dict, List, Optional, Tuple
+from xml.etree import ElementTree
+
+from inverse_dynamics.model import (
+    ConfigError, flatten_parameters, INERTIA_KEYS, inertia_matrix, model_from_parameters,
+    RobotModel, rpy_to_matrix)
+import numpy as np
+
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+MOVABLE_TYPES = ('revolute', 'continuous', 'prismatic')
+URDF_JOINT_TYPES = MOVABLE_TYPES + ('fixed', 'floating', 'planar')
+_XACRO_NAMESPACE = '{http://www.ros.org/wiki/xacro}'
+_NAME_PATTERN = re.compile(r'[A-Za-z][A-Za-z0-9_]*\Z')
+# Same tolerance as the model validator: round-off below it is not a physical error.
+_PSD_TOLERANCE = 1e-12
+
+
+def matrix_to_rpy(rotation) -> np.ndarray:
+    """
+    Return fixed-axis roll, pitch, yaw angles of a rotation matrix (inverse of rpy_to_matrix).
+
+    Yaw is taken first and removed, so roll and pitch come from well-conditioned entries: the
+    angles reproduce the matrix to round-off even at pitch = +-pi/2, where only roll + yaw (or
+    roll - yaw) is defined.
+
+    :param rotation: a 3x3 rotation matrix.
+    :return: (roll, pitch, yaw) [rad], pitch in [-pi/2, pi/2].
+    """
+    matrix = np.asarray(rotation, dtype=float)
+    yaw = math.atan2(matrix[1, 0], matrix[0, 0])
+    cos_yaw, sin_yaw = math.cos(yaw), math.sin(yaw)
+    # Rz(-yaw) R = Ry(pitch) Rx(roll) = [[cp, sp sr, sp cr], [0, cr, -sr], [-sp, cp sr, cp cr]]
+    cos_pitch = cos_yaw * matrix[0, 0] + sin_yaw * matrix[1, 0]
+    cos_roll = -sin_yaw * matrix[0, 1] + cos_yaw * matrix[1, 1]
+    sin_roll = sin_yaw * matrix[0, 2] - cos_yaw * matrix[1, 2]
+    pitch = math.atan2(-matrix[2, 0], cos_pitch)
+    roll = math.atan2(sin_roll, cos_roll)
+    return np.array([roll, pitch, yaw])
+
+
+@dataclass(frozen=True)
+class _Pose:
+    """A rigid transform; ``None`` parts are exactly identity, which keeps exact values exact."""
+
+    rotation: Optional[np.ndarray] = None
+    translation: Optional[np.ndarray] = None
+
+    def then(self, other: '_Pose') -> '_Pose':
+        """Return self * other (other expressed in self's frame)."""
+        if self.rotation is None:
+            rotation = other.rotation
+            moved = other.translation
+        else:
+            rotation = self.rotation if other.rotation is None else self.rotation @ other.rotation
+            moved = None if other.translation is None else self.rotation @ other.translation
+        if self.translation is None:
+            translation = moved
+        else:
+            translation = self.translation if moved is None else self.translation + moved
+        return _Pose(rotation, translation)
+
+    def point(self, vector: np.ndarray) -> np.ndarray:
+        moved = vector if self.rotation is None else self.rotation @ vector
+        return moved if self.translation is None else moved + self.translation
+
+    def tensor(self, inertia: np.ndarray) -> np.ndarray:
+        if self.rotation is None:
+            return inertia
+        return self.rotation @ inertia @ self.rotation.T
+
+
+@dataclass(frozen=True)
+class _Origin:
+    """An ``<origin>`` as written (exact numbers) and as a pose."""
+
+    xyz: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: Tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def pose(self) -> _Pose:
+        rotation = rpy_to_matrix(self.rpy) if any(self.rpy) else None
+        translation = np.array(self.xyz) if any(self.xyz) else None
+        return _Pose(rotation, translation)
+
+
+@dataclass(frozen=True)
+class _Body:
+    """A rigid body: mass [kg], CoM [m] and inertia about the CoM [kg m^2], in one frame."""
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+    @property
+    def is_empty(self) -> bool:
+        return self.mass == 0.0 and not np.any(self.inertia)
+
+
+@dataclass(frozen=True)
+class _UrdfLink:
+    name: str
+    body: Optional[_Body]
+    body_pose: _Pose = field(default_factory=_Pose)  # inertial frame in the link frame
+
+
+@dataclass(frozen=True)
+class _UrdfJoint:
+    name: str
+    joint_type: str
+    parent: str
+    child: str
+    origin: _Origin
+    axis: Tuple[float, float, float]
+    effort_limit: float
+    mimic: Optional[Tuple[str, float, float]]  # (leader, multiplier, offset)
+
+
+class _Parser:
+    """Read the URDF elements that dynamics need, raising ConfigError that names the element."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, where: str, message: str) -> ConfigError:
+        return ConfigError(f'{self.source}: {where}: {message}')
+
+    def number(self, text, where: str, what: str) -> float:
+        try:
+            value = float(text)
+        except (TypeError, ValueError):
+            raise self.error(where, f'{what}: expected a number, got {text!r}') from None
+        if not math.isfinite(value):
+            raise self.error(where, f'{what}: must be finite, got {text!r}')
+        return value
+
+    def vector(self, text, where: str, what: str) -> Tuple[float, float, float]:
+        parts = str(text).split()
+        try:
+            values = tuple(float(part) for part in parts)
+        except ValueError:
+            values = ()
+        if len(values) != 3:
+            raise self.error(where, f'{what}: expected 3 numbers, got {text!r}')
+        if not all(math.isfinite(value) for value in values):
+            raise self.error(where, f'{what}: must be finite, got {text!r}')
+        return values
+
+    def single(self, element, tag: str, where: str, required: bool = False):
+        found = element.findall(tag)
+        if len(found) > 1:
+            raise self.error(where, f'has {len(found)} <{tag}> elements, expected at most one')
+        if not found:
+            if required:
+                raise self.error(where, f'missing <{tag}>')
+            return None
+        return found[0]
+
+    def origin(self, element, where: str) -> _Origin:
+        origin = self.single(element, 'origin', where)
+        if origin is None:
+            return _Origin()
+        if 'quat_xyzw' in origin.attrib:
+            raise self.error(where, 'origin quat_xyzw: not supported, write rpy instead')
+        return _Origin(
+            xyz=self.vector(origin.get('xyz', '0 0 0'), where, 'origin xyz'),
+            rpy=self.vector(origin.get('rpy', '0 0 0'), where, 'origin rpy'))
+
+    def name(self, element, kind: str, index: int) -> str:
+        name = element.get('name')
+        if not name:
+            raise self.error(f'{kind} #{index + 1}', 'missing the name attribute')
+        return name
+
+    def link(self, element, name: str) -> _UrdfLink:
+        where = f'link {name!r}'
+        inertial = self.single(element, 'inertial', where)
+        if inertial is None:
+            return _UrdfLink(name, None)
+        mass_element = self.single(inertial, 'mass', f'{where}: inertial', required=True)
+        mass = self.number(mass_element.get('value'), where, 'inertial mass value')
+        if mass < 0.0:
+            raise self.error(where, f'inertial mass value: must be >= 0, got {mass!r}')
+        inertia_element = self.single(inertial, 'inertia', f'{where}: inertial', required=True)
+        entries = []
+        for key in INERTIA_KEYS:
+            if key not in inertia_element.attrib:
+                raise self.error(where, f'inertial inertia: missing the {key} attribute '
+                                        f'(it needs {", ".join(INERTIA_KEYS)})')
+            entries.append(self.number(inertia_element.get(key), where, f'inertial inertia {key}'))
+        inertia = inertia_matrix(*entries)
+        eigenvalues = np.linalg.eigvalsh(inertia)
+        if eigenvalues.min() < -_PSD_TOLERANCE * max(1.0, float(np.abs(inertia).max())):
+            raise self.error(where, f'inertial inertia: must be positive semi-definite, got '
+                                    f'eigenvalues {eigenvalues.tolist()}')
+        origin = self.origin(inertial, f'{where}: inertial')
+        body = _Body(mass, np.array(origin.xyz), inertia)
+        return _UrdfLink(name, body, _Pose(origin.pose.rotation))
+
+    def joint(self, element, name: str) -> _UrdfJoint:
+        where = f'joint {name!r}'
+        joint_type = element.get('type')
+        if joint_type not in URDF_JOINT_TYPES:
+            raise self.error(where, f'type: must be one of {", ".join(URDF_JOINT_TYPES)}, '
+                                    f'got {joint_type!r}')
+        ends = []
+        for tag in ('parent', 'child'):
+            end = self.single(element, tag, where, required=True)
+            if not end.get('link'):
+                raise self.error(where, f'<{tag}>: missing the link attribute')
+            ends.append(end.get('link'))
+        axis = (1.0, 0.0, 0.0)  # the URDF default
+        axis_element = self.single(element, 'axis', where)
+        if axis_element is not None and joint_type in MOVABLE_TYPES:
+            axis = self.vector(axis_element.get('xyz', '1 0 0'), where, 'axis xyz')
+            if not any(axis):
+                raise self.error(where, f'axis xyz: must be a non-zero vector, got '
+                                        f'{axis_element.get("xyz")!r}')
+        effort_limit = math.inf
+        limit = self.single(element, 'limit', where)
+        if limit is not None and limit.get('effort') is not None:
+            effort = self.number(limit.get('effort'), where, 'limit effort')
+            if effort < 0.0:
+                raise self.error(where, f'limit effort: must be >= 0, got {effort!r}')
+            if effort > 0.0:  # URDF writes 0 for "no limit"
+                effort_limit = effort
+        mimic = None
+        mimic_element = self.single(element, 'mimic', where)
+        if mimic_element is not None:
+            if not mimic_element.get('joint'):
+                raise self.error(where, 'mimic: missing the joint attribute')
+            mimic = (mimic_element.get('joint'),
+                     self.number(mimic_element.get('multiplier', '1'), where, 'mimic multiplier'),
+                     self.number(mimic_element.get('offset', '0'), where, 'mimic offset'))
+        return _UrdfJoint(name=name, joint_type=joint_type, parent=ends[0], child=ends[1],
+                          origin=self.origin(element, where), axis=axis,
+                          effort_limit=effort_limit, mimic=mimic)
+
+
+class _Tree:
+    """The link tree of a URDF: one parent joint per link, one root, no loops."""
+
+    def __init__(self, xml, source: str):
+        self.source = source
+        parser = _Parser(source)
+        self.parser = parser
+        try:
+            robot = ElementTree.fromstring(xml)
+        except ElementTree.ParseError as error:
+            raise ConfigError(f'{source}: not well-formed XML: {error}') from error
+        except (TypeError, ValueError) as error:
+            raise ConfigError(f'{source}: not a URDF document: {error}') from error
+        if robot.tag != 'robot':
+            raise ConfigError(f'{source}: root element is <{robot.tag}>, expected <robot>')
+        if any(isinstance(child.tag, str) and child.tag.startswith(_XACRO_NAMESPACE)
+               for child in robot.iter()):
+            raise ConfigError(f'{source}: contains xacro elements: run xacro on it first and '
+                              'convert its output')
+
+        self.links: Dict[str, _UrdfLink] = {}
+        for index, element in enumerate(robot.findall('link')):
+            name = parser.name(element, 'link', index)
+            if name in self.links:
+                raise parser.error(f'link {name!r}', 'defined twice')
+            self.links[name] = parser.link(element, name)
+        if not self.links:
+            raise ConfigError(f'{source}: <robot> has no <link>')
+
+        self.joints: Dict[str, _UrdfJoint] = {}
+        self.parent_joint: Dict[str, _UrdfJoint] = {}
+        self.child_joints: Dict[str, List[_UrdfJoint]] = {name: [] for name in self.links}
+        for index, element in enumerate(robot.findall('joint')):
+            name = parser.name(element, 'joint', index)
+            if name in self.joints:
+                raise parser.error(f'joint {name!r}', 'defined twice')
+            joint = parser.joint(element, name)
+            for role, link in (('parent', joint.parent), ('child', joint.child)):
+                if link not in self.links:
+                    raise parser.error(f'joint {name!r}', f'{role} link {link!r} is not defined '
+                                                          f'(no <link name="{link}">)')
+            if joint.parent == joint.child:
+                raise parser.error(f'joint {name!r}', f'connects link {joint.child!r} to itself '
+                                                      '(a loop)')
+            if joint.child in self.parent_joint:
+                other = self.parent_joint[joint.child].name
+                raise parser.error(f'link {joint.child!r}', f'has several parent joints '
+                                                            f'({other!r}, {name!r}): a URDF is a '
+                                                            'tree, loops are not supported')
+            self.joints[name] = joint
+            self.parent_joint[joint.child] = joint
+            self.child_joints[joint.parent].append(joint)
+
+        for joint in self.joints.values():
+            if joint.mimic is not None and joint.mimic[0] not in self.joints:
+                raise parser.error(f'joint {joint.name!r}', f'mimic: joint {joint.mimic[0]!r} '
+                                                            'is not defined')
+        roots = [name for name in self.links if name not in self.parent_joint]
+        if not roots:
+            raise ConfigError(f'{source}: every link has a parent joint, so the joints form a '
+                              'loop (a URDF is a tree with one root link)')
+        if len(roots) > 1:
+            raise ConfigError(f'{source}: several root links (links without a parent joint): '
+                              f'{", ".join(roots)}; a URDF is one tree')
+        self.root = roots[0]
+        unreached = set(self.links) - set(self.subtree(self.root))
+        if unreached:
+            loop = [name for name in self.links if name in unreached]
+            raise ConfigError(f'{source}: the joints form a loop through links '
+                              f'{", ".join(loop)} (not connected to the root link '
+                              f'{self.root!r})')
+
+    def subtree(self, link: str) -> List[str]:
+        """Return ``link`` and every link below it, depth first in document order."""
+        found, stack = [], [link]
+        while stack:
+            name = stack.pop()
+            found.append(name)
+            stack.extend(joint.child for joint in reversed(self.child_joints[name]))
+        return found
+
+    def path(self, base: str, tip: str) -> List[_UrdfJoint]:
+        """Return the joints from ``base`` down to ``tip``."""
+        joints, link = [], tip
+        while link != base:
+            joint = self.parent_joint.get(link)
+            if joint is None:
+                raise ConfigError(f'{self.source}: tip link {tip!r} is not below base link '
+                                  f'{base!r}')
+            joints.append(joint)
+            link = joint.parent
+        return joints[::-1]
+
+    def check_link(self, name: str, role: str) -> str:
+        if name not in self.links:
+            listed = ', '.join(self.links)
+            raise ConfigError(f'{self.source}: {role} {name!r}: no such link (links: {listed})')
+        return name
+
+    def default_tip(self, base: str) -> str:
+        """Return the end of the only movable path below ``base``, or raise ConfigError."""
+        below = self.subtree(base)
+        movable = [self.parent_joint[name] for name in below[1:]
+                   if self.parent_joint[name].joint_type != 'fixed']
+        if not movable:
+            raise ConfigError(f'{self.source}: no movable joint below base link {base!r}')
+        movable_links = {joint.child for joint in movable}
+        ends = [joint.child for joint in movable
+                if not any(link in movable_links for link in self.subtree(joint.child)[1:])]
+        if len(ends) == 1:
+            return ends[0]
+        paths = [[joint.parent for joint in self.path(base, end)] for end in ends]
+        branch = base
+        for links in zip(*paths):
+            if len(set(links)) > 1:
+                break
+            branch = links[0]
+        raise ConfigError(f'{self.source}: the tree has several movable paths below link '
+                          f'{base!r}, branching at link {branch!r}; choose the tip link: one of '
+                          f'{", ".join(ends)}, or {branch!r} or a link above it (the movable '
+                          'joints past the tip are then locked)')
+
+
+def _lock_pose(joint: _UrdfJoint, position: float) -> _Pose:
+    """Return the joint's motion at a locked position (rad or m) about or along its axis."""
+    if position == 0.0 or joint.joint_type not in MOVABLE_TYPES:
+        return _Pose()
+    axis = np.array(joint.axis) / np.linalg.norm(joint.axis)
+    if joint.joint_type == 'prismatic':
+        return _Pose(None, position * axis)
+    skew = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                     [-axis[1], axis[0], 0.0]])
+    rotation = np.eye(3) + math.sin(position) * skew + (1.0 - math.cos(position)) * skew @ skew
+    return _Pose(rotation, None)
+
+
+def _merge(bodies: List[_Body]) -> _Body:
+    """Return one body equivalent to rigidly joined bodies in one frame (parallel-axis theorem)."""
+    bodies = [body for body in bodies if not body.is_empty]
+    if len(bodies) == 1:
+        return bodies[0]
+    mass = sum(body.mass for body in bodies)
+    if mass == 0.0:
+        inertia = sum((body.inertia for body in bodies), np.zeros((3, 3)))
+        return _Body(0.0, np.zeros(3), inertia)
+    com = sum((body.mass * body.com for body in bodies), np.zeros(3)) / mass
+    inertia = np.zeros((3, 3))
+    for body in bodies:
+        offset = body.com - com
+        inertia += body.inertia + body.mass * (offset @ offset * np.eye(3)
+                                               - np.outer(offset, offset))
+    return _Body(mass, com, (inertia + inertia.T) / 2.0)
+
+
+def _floats(values) -> List[float]:
+    return [float(value) for value in values]
+
+
+def _check_gravity(gravity, source: str) -> List[float]:
+    try:
+        values = [float(value) for value in gravity]
+    except (TypeError, ValueError):
+        raise ConfigError(f'{source}: gravity: expected 3 numbers, got {gravity!r}') from None
+    if len(values) != 3 or not all(math.isfinite(value) for value in values):
+        raise ConfigError(f'{source}: gravity: expected 3 finite numbers, got {gravity!r}')
+    return values
+
+
+def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
+                         gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
+    """
+    Convert the serial chain of a URDF into the nested ``ros__parameters`` of this package.
+
+    :param xml: the URDF document (``str``, or ``bytes`` as read from a file).
+    :param base_link: first link of the chain (``None`` or empty: the URDF's root link).
+    :param tip_link: last link of the chain (``None`` or empty: the end of the only movable
+        path below the base; several movable paths are an error that lists the candidates).
+    :param gravity: gravitational acceleration in the base link's frame [m/s^2].
+    :param source: what to call the document in messages (a file name).
+    :return: ``(parameters, notes)``: the nested parameter map (the format of
+        :func:`inverse_dynamics.model.model_to_parameters`) and human-readable notes on what
+        the conversion did (chain, merged bodies, locked joints), for a header comment or log.
+    :raises ConfigError: naming the source and the URDF element.
+    """
+    gravity = _check_gravity(gravity, source)
+    tree = _Tree(xml, source)
+    base = tree.check_link(base_link, 'base link') if base_link else tree.root
+    tip = tree.check_link(tip_link, 'tip link') if tip_link else tree.default_tip(base)
+    if tip == base:
+        raise ConfigError(f'{source}: tip link {tip!r} is the base link: the chain is empty')
+    path = tree.path(base, tip)
+    chain = [joint for joint in path if joint.joint_type != 'fixed']
+    if not chain:
+        raise ConfigError(f'{source}: no movable joint between base link {base!r} and tip link '
+                          f'{tip!r}')
+    chain_names = {joint.name for joint in chain}
+    last = max(index for index, joint in enumerate(path) if joint.name in chain_names)
+    folded = [joint.name for joint in path[:last] if joint.joint_type == 'fixed']
+    for joint in chain:
+        where = f'joint {joint.name!r}'
+        if joint.joint_type not in MOVABLE_TYPES:
+            raise tree.parser.error(where, f'a {joint.joint_type} joint cannot be in the chain '
+                                           '(revolute, continuous and prismatic joints can; '
+                                           'fixed ones are merged)')
+        if joint.mimic is not None:
+            raise tree.parser.error(where, f'mimics joint {joint.mimic[0]!r}: a mimic joint '
+                                           'cannot be in the chain (each model joint is '
+                                           'independent); end the chain before it')
+        if not _NAME_PATTERN.match(joint.name):
+            raise tree.parser.error(where, 'a chain joint name must be letters, digits and '
+                                           'underscores, starting with a letter (it becomes a '
+                                           'ROS parameter name)')
+
+    def locked_position(joint: _UrdfJoint, seen=()) -> float:
+        if joint.mimic is None:
+            return 0.0
+        leader = tree.joints[joint.mimic[0]]
+        if leader.name in chain_names:
+            raise tree.parser.error(f'joint {joint.name!r}', f'mimics chain joint '
+                                                             f'{leader.name!r}: a locked joint '
+                                                             'cannot follow a moving one')
+        if leader.name in seen:
+            raise tree.parser.error(f'joint {joint.name!r}', 'mimic joints follow each other '
+                                                             'in a loop')
+        _, multiplier, offset = joint.mimic
+        return multiplier * locked_position(leader, seen + (joint.name,)) + offset
+
+    # Walk the base's subtree, carrying each link's pose in the frame of its owner: the last
+    # chain joint above it (index), or the fixed base (-1).
+    origins: Dict[int, Tuple[np.ndarray, Tuple[float, float, float]]] = {}
+    bodies: Dict[int, List[_Body]] = {index: [] for index in range(len(chain))}
+    carried: Dict[int, List[str]] = {index: [] for index in range(len(chain))}
+    on_base, locked = [], []
+    index_of = {joint.name: index for index, joint in enumerate(chain)}
+    stack = [(base, -1, _Pose())]
+    while stack:
+        link_name, owner, pose = stack.pop()
+        link = tree.links[link_name]
+        if link.body is not None and not link.body.is_empty:
+            if owner < 0:
+                on_base.append(link_name)
+            else:
+                body_pose = pose.then(link.body_pose)
+                bodies[owner].append(_Body(link.body.mass, pose.point(link.body.com),
+                                           body_pose.tensor(link.body.inertia)))
+                if link_name != chain[owner].child:
+                    carried[owner].append(link_name)
+        below = []
+        for joint in tree.child_joints[link_name]:
+            if joint.name in index_of:
+                index = index_of[joint.name]
+                if pose.rotation is None:  # keep the written angles exact
+                    origins[index] = (pose.point(np.array(joint.origin.xyz)), joint.origin.rpy)
+                else:
+                    rotation = pose.then(joint.origin.pose).rotation
+                    origins[index] = (pose.point(np.array(joint.origin.xyz)),
+                                      matrix_to_rpy(rotation))
+                below.append((joint.child, index, _Pose()))
+                continue
+            if joint.joint_type == 'fixed':
+                child_pose = pose.then(joint.origin.pose)
+            else:
+                position = locked_position(joint)
+                locked.append((joint, position))
+                child_pose = pose.then(joint.origin.pose).then(_lock_pose(joint, position))
+            below.append((joint.child, owner, child_pose))
+        stack.extend(reversed(below))
+
+    parameters = {'joints': [joint.name for joint in chain], 'gravity': _floats(gravity)}
+    for index, joint in enumerate(chain):
+        xyz, rpy = origins[index]
+        body = _merge(bodies[index])
+        if body.mass == 0.0:
+            if np.any(body.inertia):
+                raise tree.parser.error(
+                    f'joint {joint.name!r}', f'its body (link {joint.child!r} and the links '
+                    'fixed to it) has mass 0 but a non-zero inertia, which the model cannot '
+                    'hold: give the link a mass or a zero inertia')
+            body = _Body(0.0, np.zeros(3), np.zeros((3, 3)))
+        entry = {
+            'type': 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
+            'axis': _floats(joint.axis),
+            'origin_xyz': _floats(xyz),
+            'origin_rpy': _floats(rpy),
+            'mass': float(body.mass),
+            'com': _floats(body.com),
+            'inertia': {key: float(body.inertia[row, col]) for key, (row, col) in zip(
+                INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))},
+        }
+        if math.isfinite(joint.effort_limit):
+            entry['effort_limit'] = float(joint.effort_limit)
+        parameters[joint.name] = entry
+
+    notes = [f'chain: {base} -> {tip}, {len(chain)} joints ({", ".join(parameters["joints"])})']
+    if folded:
+        notes.append(f'fixed joints folded into the next joint origin: {", ".join(folded)}')
+    for index, joint in enumerate(chain):
+        if carried[index]:
+            notes.append(f'{joint.name} carries the bodies of {", ".join(carried[index])} '
+                         f'(merged into link {joint.child})')
+    if locked:
+        described = []
+        for joint, position in locked:
+            text = f'{joint.name} ({joint.joint_type}'
+            if joint.mimic is not None:
+                text += f', mimics {joint.mimic[0]}'
+            described.append(text + (f', at {position!r})' if position else ')'))
+        notes.append('movable joints off the chain, locked at 0 (their bodies ride on the link '
+                     f'above them): {", ".join(described)}')
+    if on_base:
+        notes.append(f'bodies fixed to the base, no effect on the efforts: {", ".join(on_base)}')
+    outside = len(tree.links) - len(tree.subtree(base))
+    if outside:
+        notes.append(f'{outside} links outside the subtree of base link {base} are ignored')
+    return parameters, notes
+
+
+def model_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
+                    gravity=DEFAULT_GRAVITY, source: str = '<urdf>') -> RobotModel:
+    """
+    Build a validated robot model from the serial chain of a URDF.
+
+    :param xml: the URDF document (``str``, or ``bytes`` as read from a file).
+    :param base_link: first link of the chain (``None`` or empty: the URDF's root link).
+    :param tip_link: last link of the chain (``None`` or empty: the single movable path's end).
+    :param gravity: gravitational acceleration in the base link's frame [m/s^2].
+    :param source: what to call the document in messages (a file name).
+    :return: a :class:`inverse_dynamics.model.RobotModel`, validated by the same code as a
+        parameter file (:func:`inverse_dynamics.model.model_from_parameters`).
+    :raises ConfigError: naming the source and the URDF element or parameter.
+    """
+    parameters, _ = parameters_from_urdf(xml, base_link, tip_link, gravity, source)
+    return model_from_parameters(flatten_parameters(parameters), source)
