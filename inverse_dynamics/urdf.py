@@ -452,6 +452,121 @@ def _check_gravity(gravity, source: str) -> List[float]:
     return values
 
 
+def _locked_position(tree: _Tree, joint: _UrdfJoint, chain_names, seen=()) -> float:
+    """Return where a movable joint off the chain is locked: 0, or a mimic joint's position."""
+    if joint.mimic is None:
+        return 0.0
+    leader_name, multiplier, offset = joint.mimic
+    where = f'joint {joint.name!r}'
+    if leader_name in chain_names:
+        raise tree.parser.error(where, f'mimics chain joint {leader_name!r}: a locked joint '
+                                       'cannot follow a moving one')
+    if leader_name in seen:
+        raise tree.parser.error(where, 'mimic joints follow each other in a loop')
+    leader = tree.joints[leader_name]
+    return multiplier * _locked_position(tree, leader, chain_names, seen + (joint.name,)) + offset
+
+
+@dataclass
+class _Assembly:
+    """The chain's joint origins and bodies, and what was merged, locked or dropped."""
+
+    origins: Dict[int, Tuple[np.ndarray, Tuple[float, ...]]] = field(default_factory=dict)
+    bodies: Dict[int, List[_Body]] = field(default_factory=dict)
+    carried: Dict[int, List[str]] = field(default_factory=dict)
+    locked: List[Tuple[_UrdfJoint, float]] = field(default_factory=list)
+    on_base: List[str] = field(default_factory=list)
+
+
+def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
+    """
+    Walk the base's subtree and attach every link to its owner.
+
+    The owner is the last chain joint above the link (its index), or the fixed base (-1). Each
+    link's pose is carried in its owner's frame: a chain joint's origin is the pose of its frame
+    in the previous owner's, and every body is expressed in its owner's frame.
+    """
+    index_of = {joint.name: index for index, joint in enumerate(chain)}
+    assembly = _Assembly(bodies={index: [] for index in range(len(chain))},
+                         carried={index: [] for index in range(len(chain))})
+    stack = [(base, -1, _Pose())]
+    while stack:
+        link_name, owner, pose = stack.pop()
+        link = tree.links[link_name]
+        if link.body is not None and not link.body.is_empty:
+            if owner < 0:
+                assembly.on_base.append(link_name)
+            else:
+                tensor_pose = pose.then(link.body_pose)
+                assembly.bodies[owner].append(_Body(link.body.mass, pose.point(link.body.com),
+                                                    tensor_pose.tensor(link.body.inertia)))
+                if link_name != chain[owner].child:
+                    assembly.carried[owner].append(link_name)
+        below = []
+        for joint in tree.child_joints[link_name]:
+            if joint.name in index_of:
+                index = index_of[joint.name]
+                xyz = pose.point(np.array(joint.origin.xyz))
+                if pose.rotation is None:  # keep the written angles exact
+                    rpy = joint.origin.rpy
+                else:
+                    rpy = tuple(matrix_to_rpy(pose.then(joint.origin.pose).rotation))
+                assembly.origins[index] = (xyz, rpy)
+                below.append((joint.child, index, _Pose()))
+            elif joint.joint_type == 'fixed':
+                below.append((joint.child, owner, pose.then(joint.origin.pose)))
+            else:
+                position = _locked_position(tree, joint, index_of)
+                assembly.locked.append((joint, position))
+                motion = _lock_pose(joint, position)
+                below.append((joint.child, owner, pose.then(joint.origin.pose).then(motion)))
+        stack.extend(reversed(below))
+    return assembly
+
+
+def _joint_entry(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]) -> dict:
+    """Return the parameter map of one chain joint and the body it carries."""
+    xyz, rpy = origin
+    body = _merge(bodies)
+    if body.mass == 0.0:
+        if np.any(body.inertia):
+            raise tree.parser.error(
+                f'joint {joint.name!r}', f'its body (link {joint.child!r} and the links fixed '
+                'to it) has mass 0 but a non-zero inertia, which the model cannot hold: give '
+                'the link a mass or a zero inertia')
+        body = _Body(0.0, np.zeros(3), np.zeros((3, 3)))  # the CoM of nothing: anywhere
+    entry = {
+        'type': 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
+        'axis': _floats(joint.axis),
+        'origin_xyz': _floats(xyz),
+        'origin_rpy': _floats(rpy),
+        'mass': float(body.mass),
+        'com': _floats(body.com),
+        'inertia': {key: float(body.inertia[row, col]) for key, (row, col) in zip(
+            INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))},
+    }
+    if math.isfinite(joint.effort_limit):
+        entry['effort_limit'] = float(joint.effort_limit)
+    return entry
+
+
+def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
+    for joint in chain:
+        where = f'joint {joint.name!r}'
+        if joint.joint_type not in MOVABLE_TYPES:
+            raise tree.parser.error(where, f'a {joint.joint_type} joint cannot be in the chain '
+                                           '(revolute, continuous and prismatic joints can; '
+                                           'fixed ones are merged)')
+        if joint.mimic is not None:
+            raise tree.parser.error(where, f'mimics joint {joint.mimic[0]!r}: a mimic joint '
+                                           'cannot be in the chain (each model joint is '
+                                           'independent); end the chain before it')
+        if not _NAME_PATTERN.match(joint.name):
+            raise tree.parser.error(where, 'a chain joint name must be letters, digits and '
+                                           'underscores, starting with a letter (it becomes a '
+                                           'ROS parameter name)')
+
+
 def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
                          gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
     """
@@ -479,122 +594,36 @@ def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optiona
     if not chain:
         raise ConfigError(f'{source}: no movable joint between base link {base!r} and tip link '
                           f'{tip!r}')
-    chain_names = {joint.name for joint in chain}
-    last = max(index for index, joint in enumerate(path) if joint.name in chain_names)
-    folded = [joint.name for joint in path[:last] if joint.joint_type == 'fixed']
-    for joint in chain:
-        where = f'joint {joint.name!r}'
-        if joint.joint_type not in MOVABLE_TYPES:
-            raise tree.parser.error(where, f'a {joint.joint_type} joint cannot be in the chain '
-                                           '(revolute, continuous and prismatic joints can; '
-                                           'fixed ones are merged)')
-        if joint.mimic is not None:
-            raise tree.parser.error(where, f'mimics joint {joint.mimic[0]!r}: a mimic joint '
-                                           'cannot be in the chain (each model joint is '
-                                           'independent); end the chain before it')
-        if not _NAME_PATTERN.match(joint.name):
-            raise tree.parser.error(where, 'a chain joint name must be letters, digits and '
-                                           'underscores, starting with a letter (it becomes a '
-                                           'ROS parameter name)')
+    _check_chain(tree, chain)
+    assembly = _assemble(tree, base, chain)
 
-    def locked_position(joint: _UrdfJoint, seen=()) -> float:
-        if joint.mimic is None:
-            return 0.0
-        leader = tree.joints[joint.mimic[0]]
-        if leader.name in chain_names:
-            raise tree.parser.error(f'joint {joint.name!r}', f'mimics chain joint '
-                                                             f'{leader.name!r}: a locked joint '
-                                                             'cannot follow a moving one')
-        if leader.name in seen:
-            raise tree.parser.error(f'joint {joint.name!r}', 'mimic joints follow each other '
-                                                             'in a loop')
-        _, multiplier, offset = joint.mimic
-        return multiplier * locked_position(leader, seen + (joint.name,)) + offset
-
-    # Walk the base's subtree, carrying each link's pose in the frame of its owner: the last
-    # chain joint above it (index), or the fixed base (-1).
-    origins: Dict[int, Tuple[np.ndarray, Tuple[float, float, float]]] = {}
-    bodies: Dict[int, List[_Body]] = {index: [] for index in range(len(chain))}
-    carried: Dict[int, List[str]] = {index: [] for index in range(len(chain))}
-    on_base, locked = [], []
-    index_of = {joint.name: index for index, joint in enumerate(chain)}
-    stack = [(base, -1, _Pose())]
-    while stack:
-        link_name, owner, pose = stack.pop()
-        link = tree.links[link_name]
-        if link.body is not None and not link.body.is_empty:
-            if owner < 0:
-                on_base.append(link_name)
-            else:
-                body_pose = pose.then(link.body_pose)
-                bodies[owner].append(_Body(link.body.mass, pose.point(link.body.com),
-                                           body_pose.tensor(link.body.inertia)))
-                if link_name != chain[owner].child:
-                    carried[owner].append(link_name)
-        below = []
-        for joint in tree.child_joints[link_name]:
-            if joint.name in index_of:
-                index = index_of[joint.name]
-                if pose.rotation is None:  # keep the written angles exact
-                    origins[index] = (pose.point(np.array(joint.origin.xyz)), joint.origin.rpy)
-                else:
-                    rotation = pose.then(joint.origin.pose).rotation
-                    origins[index] = (pose.point(np.array(joint.origin.xyz)),
-                                      matrix_to_rpy(rotation))
-                below.append((joint.child, index, _Pose()))
-                continue
-            if joint.joint_type == 'fixed':
-                child_pose = pose.then(joint.origin.pose)
-            else:
-                position = locked_position(joint)
-                locked.append((joint, position))
-                child_pose = pose.then(joint.origin.pose).then(_lock_pose(joint, position))
-            below.append((joint.child, owner, child_pose))
-        stack.extend(reversed(below))
-
-    parameters = {'joints': [joint.name for joint in chain], 'gravity': _floats(gravity)}
+    names = [joint.name for joint in chain]
+    parameters = {'joints': names, 'gravity': _floats(gravity)}
     for index, joint in enumerate(chain):
-        xyz, rpy = origins[index]
-        body = _merge(bodies[index])
-        if body.mass == 0.0:
-            if np.any(body.inertia):
-                raise tree.parser.error(
-                    f'joint {joint.name!r}', f'its body (link {joint.child!r} and the links '
-                    'fixed to it) has mass 0 but a non-zero inertia, which the model cannot '
-                    'hold: give the link a mass or a zero inertia')
-            body = _Body(0.0, np.zeros(3), np.zeros((3, 3)))
-        entry = {
-            'type': 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
-            'axis': _floats(joint.axis),
-            'origin_xyz': _floats(xyz),
-            'origin_rpy': _floats(rpy),
-            'mass': float(body.mass),
-            'com': _floats(body.com),
-            'inertia': {key: float(body.inertia[row, col]) for key, (row, col) in zip(
-                INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))},
-        }
-        if math.isfinite(joint.effort_limit):
-            entry['effort_limit'] = float(joint.effort_limit)
-        parameters[joint.name] = entry
+        parameters[joint.name] = _joint_entry(tree, joint, assembly.origins[index],
+                                              assembly.bodies[index])
 
-    notes = [f'chain: {base} -> {tip}, {len(chain)} joints ({", ".join(parameters["joints"])})']
+    notes = [f'chain: {base} -> {tip}, {len(chain)} joints ({", ".join(names)})']
+    last = max(index for index, joint in enumerate(path) if joint.joint_type != 'fixed')
+    folded = [joint.name for joint in path[:last] if joint.joint_type == 'fixed']
     if folded:
         notes.append(f'fixed joints folded into the next joint origin: {", ".join(folded)}')
     for index, joint in enumerate(chain):
-        if carried[index]:
-            notes.append(f'{joint.name} carries the bodies of {", ".join(carried[index])} '
-                         f'(merged into link {joint.child})')
-    if locked:
+        if assembly.carried[index]:
+            notes.append(f'{joint.name} carries the bodies of '
+                         f'{", ".join(assembly.carried[index])} (merged into link {joint.child})')
+    if assembly.locked:
         described = []
-        for joint, position in locked:
+        for joint, position in assembly.locked:
             text = f'{joint.name} ({joint.joint_type}'
             if joint.mimic is not None:
                 text += f', mimics {joint.mimic[0]}'
             described.append(text + (f', at {position!r})' if position else ')'))
         notes.append('movable joints off the chain, locked at 0 (their bodies ride on the link '
                      f'above them): {", ".join(described)}')
-    if on_base:
-        notes.append(f'bodies fixed to the base, no effect on the efforts: {", ".join(on_base)}')
+    if assembly.on_base:
+        notes.append('bodies fixed to the base, no effect on the efforts: '
+                     f'{", ".join(assembly.on_base)}')
     outside = len(tree.links) - len(tree.subtree(base))
     if outside:
         notes.append(f'{outside} links outside the subtree of base link {base} are ignored')
