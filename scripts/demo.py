@@ -91,51 +91,15 @@ def main():
     rclpy.init()
     node = rclpy.create_node('inverse_dynamics_demo')
     received = {}
-    node.create_subscription(JointState, 'joint_torques',
-                             lambda message: received.setdefault(
-                                 (message.header.stamp.sec, message.header.stamp.nanosec),
-                                 message), qos_profile_sensor_data)
+
+    def on_torques(message):
+        received.setdefault((message.header.stamp.sec, message.header.stamp.nanosec), message)
+
+    subscription = node.create_subscription(JointState, 'joint_torques', on_torques,
+                                            qos_profile_sensor_data)
     publisher = node.create_publisher(JointState, 'joint_states', 10)
-    code = 1
     try:
-        if not _wait_for(node, lambda: publisher.get_subscription_count() > 0
-                         and node.count_publishers('joint_torques') > 0, 60.0):
-            print('The node did not come up within 60 s.', file=sys.stderr)
-            return 1
-        print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
-              'on /joint_states: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the seed '
-              'state at t = 0.\nThe node differentiates the velocities to get accelerations '
-              '(zero for the first message, which has no predecessor).\n', flush=True)
-        base = node.get_clock().now().nanoseconds
-        sent = []
-        for step in STEPS:
-            t = step * PERIOD
-            q, qd = _state(t)
-            message = JointState()
-            stamp_ns = base + round((step - STEPS[0]) * PERIOD * 1e9)
-            message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10 ** 9)
-            message.name = JOINTS
-            message.position = q
-            message.velocity = qd
-            publisher.publish(message)
-            sent.append((step, divmod(stamp_ns, 10 ** 9)))
-            _wait_for(node, lambda: divmod(stamp_ns, 10 ** 9) in received, 2.0)
-            if divmod(stamp_ns, 10 ** 9) in received:
-                print(f'# t = {t:+.2f} s')
-                _echo(received[divmod(stamp_ns, 10 ** 9)])
-            time.sleep(PERIOD / 2)
-        answered = sum(1 for _, stamp in sent if stamp in received)
-        at_seed = received.get(dict(sent)[0])
-        if at_seed is None:
-            print(f'Received {answered}/{len(sent)} torque messages; none for t = 0.')
-            return 1
-        error = max(abs(value - printed) for value, printed in zip(at_seed.effort, SEED_TAU))
-        print(f'Summary: {answered}/{len(sent)} torque messages received. At the seed state '
-              f'(t = 0) tau = [{", ".join(f"{value:.4f}" for value in at_seed.effort)}] N m / N; '
-              f'the seed document prints [{", ".join(f"{value:.4f}" for value in SEED_TAU)}] '
-              f'(largest difference {error:.1e}).')
-        code = 0 if answered == len(sent) and error < 5e-5 else 1
-        return code
+        code = _drive(node, publisher, subscription, received)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
@@ -145,9 +109,53 @@ def main():
         except subprocess.TimeoutExpired:
             node_process.kill()
             output, _ = node_process.communicate()
-        print(f'Stopped the node (exit code {node_process.returncode}).')
-        if code != 0 or node_process.returncode != 0:
-            print('Node output:\n' + output, file=sys.stderr)
+    print(f'Stopped the node (exit code {node_process.returncode}).')
+    if code != 0 or node_process.returncode != 0:
+        print('Node output:\n' + output, file=sys.stderr)
+    return code or node_process.returncode
+
+
+def _drive(node, publisher, subscription, received):
+    """Publish the trajectory, echo the torques; return 0 if all came back and tau matches."""
+    if not _wait_for(node, lambda: publisher.get_subscription_count() > 0
+                     and subscription.get_publisher_count() > 0, 60.0):
+        print('The node did not come up within 60 s.', file=sys.stderr)
+        return 1
+    # Discovery matches each side on its own schedule: give the node's side a moment.
+    _wait_for(node, lambda: False, 1.0)
+    print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
+          'on /joint_states: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the seed '
+          'state at t = 0.\nThe node differentiates the velocities to get accelerations '
+          '(zero for the first message, which has no predecessor).\n', flush=True)
+    base = node.get_clock().now().nanoseconds
+    sent = []
+    for step in STEPS:
+        t = step * PERIOD
+        q, qd = _state(t)
+        message = JointState()
+        stamp_ns = base + round((step - STEPS[0]) * PERIOD * 1e9)
+        message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10 ** 9)
+        message.name = JOINTS
+        message.position = q
+        message.velocity = qd
+        publisher.publish(message)
+        sent.append((step, divmod(stamp_ns, 10 ** 9)))
+        _wait_for(node, lambda: divmod(stamp_ns, 10 ** 9) in received, 2.0)
+        if divmod(stamp_ns, 10 ** 9) in received:
+            print(f'# t = {t:+.2f} s' + ('  <- the seed state' if step == 0 else ''))
+            _echo(received[divmod(stamp_ns, 10 ** 9)])
+        time.sleep(PERIOD / 2)
+    answered = sum(1 for _, stamp in sent if stamp in received)
+    at_seed = received.get(dict(sent)[0])
+    if at_seed is None:
+        print(f'Received {answered}/{len(sent)} torque messages; none for t = 0.')
+        return 1
+    error = max(abs(value - printed) for value, printed in zip(at_seed.effort, SEED_TAU))
+    print(f'Summary: {answered}/{len(sent)} torque messages received. At the seed state '
+          f'(t = 0) tau = [{", ".join(f"{value:.4f}" for value in at_seed.effort)}] N m / N; '
+          f'the seed document prints [{", ".join(f"{value:.4f}" for value in SEED_TAU)}] '
+          f'(largest difference {error:.1e}).')
+    return 0 if answered == len(sent) and error < 5e-5 else 1
 
 
 if __name__ == '__main__':
