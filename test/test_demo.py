@@ -1,0 +1,33 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""`make demo`'s script end to end: node subprocess, DDS, echo, summary, clean stop."""
+
+from pathlib import Path
+import subprocess
+import sys
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_demo_reproduces_the_seed_tau_and_stops_the_node_cleanly():
+    # conftest.py has put ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_DOMAIN_ID in the
+    # environment that the demo and its node inherit.
+    result = subprocess.run([sys.executable, str(ROOT / 'scripts' / 'demo.py')],
+                            capture_output=True, text=True, timeout=180)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'Summary: 11/11 torque messages received.' in result.stdout
+    assert 'tau = [7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010]' in result.stdout
+    assert result.stdout.count('name: [joint1, joint2, joint3, joint4, joint5, joint6]') == 11
+    assert 'Stopped the node (exit code 0).' in result.stdout
