@@ -1,0 +1,158 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Run every benchmark (``make bench``): compute vs Pinocchio, then the node vs a null relay.
+
+Prints the machine, one table per benchmark, and as its very last line ``BENCH_JSON {...}``
+with the headline figures and their targets' keys (tau_ratio_vs_pinocchio,
+mcg_ratio_vs_pinocchio, e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay,
+cpu_ratio_vs_relay, rss_growth_mb, ...). Absolute times move between runs on a shared machine;
+the ratios, measured side by side in one run, are the figures to compare.
+
+Run: ``python benchmarks/run_all.py [--duration 30] [--compute-rounds 25]``.
+"""
+
+import argparse
+import datetime
+import importlib.metadata
+import json
+import os
+import platform
+import sys
+import time
+
+# Anything here that starts ROS stays on this machine, on this benchmark's own domain; the
+# end-to-end benchmark gives each of its processes a domain id of its own as well.
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['ROS_DOMAIN_ID'] = '31'
+
+import bench_compute  # noqa: E402 - after the environment above
+import bench_node  # noqa: E402
+
+TARGETS = {
+    'tau_ratio_vs_pinocchio': 10.0,
+    'mcg_ratio_vs_pinocchio': 10.0,
+    'e2e_loss_1khz': 0.0,
+    'e2e_p50_ratio_vs_relay': 1.2,
+    'e2e_p99_ratio_vs_relay': 1.5,
+    'cpu_ratio_vs_relay': 1.3,
+    'rss_growth_mb': 5.0,
+}
+
+
+def _version(distribution):
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return 'not installed'
+
+
+def machine():
+    """
+    Describe the machine and the software measured.
+
+    :return: a dictionary of short strings.
+    """
+    model = platform.processor() or 'unknown'
+    try:
+        with open('/proc/cpuinfo') as stream:
+            for line in stream:
+                if line.startswith('model name'):
+                    model = line.split(':', 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {
+        'date': datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC'),
+        'cores': str(os.cpu_count()),
+        'cpu': model,
+        'load_average': ' '.join(f'{value:.2f}' for value in os.getloadavg()),
+        'python': platform.python_version(),
+        'numpy': _version('numpy'),
+        'numba': _version('numba'),
+        'pin': _version('pin'),
+        'rclpy': _version('ros-jazzy-rclpy'),
+        'rmw': _version('ros-jazzy-rmw-fastrtps-cpp'),
+    }
+
+
+def format_targets(summary):
+    """
+    Return the headline figures beside their targets.
+
+    :param summary: the merged summary.
+    :return: a multi-line string.
+    """
+    lines = [f'{"figure":<28}{"value":>10}{"target":>10}  verdict']
+    for key, target in TARGETS.items():
+        value = summary.get(key)
+        if value is None:
+            lines.append(f'{key:<28}{"-":>10}{target:>10g}  not measured')
+            continue
+        verdict = 'meets' if value <= target else 'MISSES'
+        lines.append(f'{key:<28}{value:>10.4g}{target:>10g}  {verdict}')
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    """
+    Run both benchmarks and print the tables and the BENCH_JSON line.
+
+    :param argv: command-line arguments (default: ``sys.argv[1:]``).
+    :return: the process exit code.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--compute-rounds', type=int, default=25)
+    parser.add_argument('--duration', type=float, default=30.0,
+                        help='measured seconds per target at 1 kHz')
+    parser.add_argument('--segments', type=int, default=3)
+    parser.add_argument('--sweep-duration', type=float, default=3.0)
+    parser.add_argument('--executor-duration', type=float, default=5.0)
+    arguments = parser.parse_args(argv)
+    started = time.monotonic()
+    about = machine()
+    print('inverse_dynamics benchmarks')
+    for key, value in about.items():
+        print(f'  {key:<13}{value}')
+
+    def log(line):
+        print(line, flush=True)
+
+    print('\n== compute, per call, side by side with Pinocchio (median of '
+          f'{arguments.compute_rounds} interleaved rounds) ==', flush=True)
+    compute = bench_compute.run(arguments.compute_rounds)
+    print(bench_compute.format_table(compute))
+    print('\n== end to end over DDS: the node vs the null relay ==', flush=True)
+    node = bench_node.run(arguments.duration, arguments.segments,
+                          sweep_duration=arguments.sweep_duration,
+                          executor_duration=arguments.executor_duration, log=log)
+    print(bench_node.format_table(node))
+
+    summary = dict(compute['summary'])
+    summary.update(node['summary'])
+    summary['machine_cores'] = os.cpu_count()
+    summary['load_average_start'] = about['load_average']
+    summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())
+    summary['bench_seconds'] = round(time.monotonic() - started, 1)
+    print('\n== targets ==')
+    print(format_targets(summary))
+    print(f'total {summary["bench_seconds"]:.0f} s, load average at the end '
+          f'{summary["load_average_end"]}')
+    print('BENCH_JSON ' + json.dumps(summary, sort_keys=True))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
