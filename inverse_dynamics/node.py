@@ -105,7 +105,8 @@ def default_parameters_file() -> Path:
 
     Looked up in the ament index (a ROS workspace), then relative to the installed package
     (``<prefix>/lib/pythonX.Y/site-packages/inverse_dynamics`` -> ``<prefix>/share``, the colcon
-    and virtual-environment layouts), then in the source tree.
+    and virtual-environment layouts; ``<target>/inverse_dynamics`` -> ``<target>/share`` for
+    ``pip install --target``), then in the source tree.
 
     :return: the path of an existing file.
     :raises ConfigError: if none of the places has it.
@@ -119,7 +120,7 @@ def default_parameters_file() -> Path:
     here = Path(__file__).resolve()
     if len(here.parents) > 4:
         candidates.append(here.parents[4] / 'share' / PACKAGE_NAME)
-    candidates.append(here.parents[1])
+    candidates += [here.parents[1] / 'share' / PACKAGE_NAME, here.parents[1]]
     for directory in candidates:
         path = directory / 'config' / DEFAULT_PARAMETERS_FILE
         if path.is_file():
@@ -127,6 +128,20 @@ def default_parameters_file() -> Path:
     raise ConfigError(f'no joints parameter given and the default robot file '
                       f'config/{DEFAULT_PARAMETERS_FILE} is not installed (looked in '
                       f'{", ".join(str(directory) for directory in candidates)})')
+
+
+def _parameter_files(arguments):
+    """Return the ``--params-file`` values among the ``--ros-args`` of a command line."""
+    files, inside = [], False
+    arguments = list(arguments)
+    for position, argument in enumerate(arguments):
+        if argument == '--ros-args':
+            inside = True
+        elif argument == '--':
+            inside = False
+        elif inside and argument == '--params-file' and position + 1 < len(arguments):
+            files.append(arguments[position + 1])
+    return tuple(files)
 
 
 def _plain(value):
@@ -406,24 +421,28 @@ class _Configuration:
 class InverseDynamicsNode(Node):
     """Publish joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) for every JointState."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, *, parameter_files=(), **kwargs):
         """
         Declare the parameters, build the model and create the topics.
 
+        :param parameter_files: the ``--params-file`` arguments of the process, if known: when
+            none of their parameters reaches this node (a top-level key that does not match
+            the node's name or namespace), that is an error, not a reason to use the default
+            robot.
         :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``parameter_overrides``,
             ``namespace``, ``cli_args``, ...).
         :raises ConfigError: if the parameters do not describe a valid configuration.
         """
         super().__init__(NODE_NAME, **kwargs)
         try:
-            self._setup()
+            self._setup(tuple(parameter_files) + _parameter_files(kwargs.get('cli_args') or ()))
         except BaseException:
             self.destroy_node()
             raise
 
     # Start-up ------------------------------------------------------------------------------
 
-    def _setup(self):
+    def _setup(self, parameter_files):
         self._source = self.get_fully_qualified_name()
         self._drops = dict.fromkeys(DROP_REASONS, 0)
         self._resets = dict.fromkeys(RESET_REASONS, 0)
@@ -434,11 +453,13 @@ class InverseDynamicsNode(Node):
                         'dropped': 0, 'saturated': 0, 'compute_ns': 0, 'compute_max_ns': 0}
         self._logged_warnings = set()
         self._description = None
+        self._descriptions = {'accepted': 0, 'rejected': 0}
         self._pipeline = None
         self._differentiator = None
         self._pending = None
         self._diagnostics_timer = None
         self._logger = self.get_logger()
+        self._option_names = tuple(option.name for option in NODE_OPTIONS)
 
         # Overrides are what --params-file, -p and parameter_overrides gave this node.
         overrides = {name: _plain(parameter.value)
@@ -446,6 +467,12 @@ class InverseDynamicsNode(Node):
         source = overrides.get('model_source', 'parameters')
         defaults = {}
         if source == 'parameters' and 'joints' not in overrides:
+            if parameter_files and not model_parameter_names(overrides) and not any(
+                    name in overrides for name in self._option_names):
+                raise ConfigError(
+                    f'{", ".join(parameter_files)}: no parameter applies to node {self._source}'
+                    f' (its top-level key must be {NODE_NAME}, {self._source}, /**/{NODE_NAME}'
+                    f' or /**; {NODE_NAME} alone does not match a namespaced node)')
             path = default_parameters_file()
             defaults = load_parameters_file(path, NODE_NAME)
             self._logger.info(f'no joints parameter given: using the embedded default robot '
@@ -571,7 +598,7 @@ class InverseDynamicsNode(Node):
                                   f'({", ".join(model.joint_names)})')
         restart = (
             self._differentiator is None or old is None or old.model is None or model is None
-            or old.model.dof != model.dof
+            or old.model.joint_names != model.joint_names
             or any(old.options[name] != options[name]
                    for name in ('velocity_source', 'acceleration_source', 'include_inertia')))
         if model is not None and restart:
@@ -622,9 +649,11 @@ class InverseDynamicsNode(Node):
         try:
             configuration = self._configure(self._configuration.values, description=message.data)
         except Exception as error:  # a bad description must never stop the node
+            self._descriptions['rejected'] += 1
             keeping = 'keeping the previous model' if had_model else 'still no model'
             self._logger.error(f'robot_description rejected ({keeping}): {error}')
             return
+        self._descriptions['accepted'] += 1
         self._description = message.data
         self._install(configuration)
 
@@ -707,6 +736,11 @@ class InverseDynamicsNode(Node):
         return dict(self._saturations)
 
     @property
+    def description_counts(self) -> Dict[str, int]:
+        """Return how many robot_description messages were accepted and rejected (a copy)."""
+        return dict(self._descriptions)
+
+    @property
     def model(self) -> Optional[RobotModel]:
         """Return the model in use (None before a robot_description arrived)."""
         return self._configuration.model
@@ -749,6 +783,9 @@ class InverseDynamicsNode(Node):
         values += [(f'differentiation_resets.{reason}', str(count))
                    for reason, count in self._resets.items()]
         values += [('model_joints', ', '.join(model.joint_names) if model is not None else '')]
+        if configuration.options['model_source'] == 'robot_description':
+            values += [(f'robot_description.{key}', str(count))
+                       for key, count in self._descriptions.items()]
         values += [(option.name, str(configuration.options[option.name]))
                    for option in NODE_OPTIONS]
         status.values = [KeyValue(key=key, value=value) for key, value in values]
@@ -767,25 +804,36 @@ def main(args=None) -> int:
 
     :param args: command-line arguments (default: ``sys.argv``), e.g. ``--ros-args
         --params-file config/seed_robot.yaml``.
-    :return: the exit code: 0 after a clean shutdown, 1 for an invalid configuration.
+    :return: the exit code: 0 after a clean shutdown (also when the signal arrives during
+        start-up), 1 for an invalid configuration.
     """
     try:
         rclpy.init(args=args)
     except _RCLError as error:
-        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
+        print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
         return 1
-    try:
-        node = InverseDynamicsNode()
-    except ConfigError as error:
-        print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
+    except KeyboardInterrupt:
         rclpy.try_shutdown()
-        return 1
+        return 0
+    node = None
     try:
+        # Construction is inside the try: rclpy's SIGINT handler also raises KeyboardInterrupt,
+        # which may land while the node is still being built.
+        node = InverseDynamicsNode(
+            parameter_files=_parameter_files(sys.argv if args is None else args))
         rclpy.spin(node)
+    except ConfigError as error:
+        print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
+        return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # A signal shut the context down mid-start-up and rcl refused the rest: a clean stop.
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0
 

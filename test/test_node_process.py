@@ -1,0 +1,186 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The installed console script as a separate process, driven over DDS; exit codes and errors."""
+
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+import sys
+
+from conftest import Probe, unique_namespace
+from inverse_dynamics import inverse_dynamics, load_model
+import numpy as np
+import pytest
+from test_node import joint_state, Q, QD, SEED_C_QD_PLUS_G
+import yaml
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
+START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
+
+
+def executable(name: str) -> str:
+    """Return the console script next to this interpreter (a virtual environment), or on PATH."""
+    found = shutil.which(name, path=str(Path(sys.executable).parent)) or shutil.which(name)
+    assert found, f'{name} is not installed'
+    return found
+
+
+class NodeProcess:
+    """
+    ``inverse_dynamics_node`` in a subprocess, its output in files.
+
+    Its topics are remapped into a namespace of this test alone; the node keeps its name and
+    namespace, so the parameter files' ``inverse_dynamics:`` key still applies to it.
+    """
+
+    def __init__(self, tmp_path: Path, *ros_arguments: str):
+        self.namespace = unique_namespace()
+        self.stdout_path = tmp_path / 'stdout.txt'
+        self.stderr_path = tmp_path / 'stderr.txt'
+        remaps = []
+        for topic in ('joint_states', 'joint_torques', 'effort_commands'):
+            remaps += ['-r', f'{topic}:={self.namespace}/{topic}']
+        command = [executable('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
+        with open(self.stdout_path, 'wb') as stdout, open(self.stderr_path, 'wb') as stderr:
+            # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID (conftest).
+            self.process = subprocess.Popen(command, stdout=stdout, stderr=stderr,
+                                            env=dict(os.environ))
+
+    def wait(self, timeout: float = START_TIMEOUT) -> int:
+        return self.process.wait(timeout)
+
+    @property
+    def output(self) -> str:
+        return (self.stdout_path.read_text(errors='replace')
+                + self.stderr_path.read_text(errors='replace'))
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait(START_TIMEOUT)
+
+
+@pytest.fixture
+def node_process(tmp_path):
+    started = []
+
+    def start(*ros_arguments):
+        started.append(NodeProcess(tmp_path, *ros_arguments))
+        return started[-1]
+
+    yield start
+    for process in started:
+        process.stop()
+
+
+@pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM],
+                         ids=['SIGINT', 'SIGTERM'])
+def test_console_script_answers_and_stops_cleanly(ros, node_process, stop_signal):
+    process = node_process('--params-file', str(CONFIG / 'seed_robot.yaml'))
+    probe = Probe(ros, process.namespace)
+    try:
+        torques, commands = probe.connect(joint_state(), timeout=START_TIMEOUT)
+    finally:
+        probe.destroy(ros)
+    # Stamps repeat while connecting, so the acceleration is zero: tau = C qd + g.
+    np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(commands.data, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    process.process.send_signal(stop_signal)
+    assert process.wait() == 0, process.output
+    assert 'Traceback' not in process.output
+
+
+def test_default_robot_without_parameter_file(ros, node_process):
+    process = node_process('-p', 'acceleration_source:=zero')
+    probe = Probe(ros, process.namespace)
+    try:
+        torques, _ = probe.connect(joint_state(), timeout=START_TIMEOUT)
+    finally:
+        probe.destroy(ros)
+    np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    process.process.send_signal(signal.SIGINT)
+    assert process.wait() == 0
+    assert 'using the embedded default robot' in process.output
+    assert 'seed_robot.yaml' in process.output
+
+
+def _write_parameters(path: Path, key='inverse_dynamics', **changes) -> Path:
+    document = yaml.safe_load((CONFIG / 'seed_robot.yaml').read_text())
+    parameters = document.pop('inverse_dynamics')['ros__parameters']
+    for dotted, value in changes.items():
+        joint, name = dotted.split('.')
+        parameters[joint][name] = value
+    path.write_text(yaml.safe_dump({key: {'ros__parameters': parameters}}))
+    return path
+
+
+def test_parameter_file_is_the_model(ros, tmp_path, node_process):
+    changed = _write_parameters(tmp_path / 'heavier.yaml', **{'joint2.mass': 3.5})
+    process = node_process('--params-file', str(changed), '-p', 'acceleration_source:=zero')
+    probe = Probe(ros, process.namespace)
+    try:
+        torques, _ = probe.connect(joint_state(), timeout=START_TIMEOUT)
+    finally:
+        probe.destroy(ros)
+    expected = inverse_dynamics(load_model(changed), Q, QD, np.zeros(6))
+    assert abs(expected[0] - SEED_C_QD_PLUS_G[0]) > 0.1
+    np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=1e-9)
+    process.process.send_signal(signal.SIGINT)
+    assert process.wait() == 0
+    assert 'embedded default' not in process.output
+
+
+def test_parameter_file_for_another_node_name_is_an_error(tmp_path, node_process):
+    # The plain node-name key does not apply to a namespaced node; the node says so instead of
+    # quietly running the default robot.
+    process = node_process('--params-file', str(CONFIG / 'seed_robot.yaml'),
+                           '-r', '__ns:=/elsewhere')
+    assert process.wait() != 0
+    stderr = process.stderr_path.read_text()
+    assert 'no parameter applies to node /elsewhere/inverse_dynamics' in stderr
+    assert '/**/inverse_dynamics' in stderr
+    assert 'Traceback' not in process.output
+
+
+def test_invalid_configuration_exits_with_one_error_line(tmp_path, node_process):
+    bad = _write_parameters(tmp_path / 'bad_robot.yaml', **{'joint2.mass': -1.0})
+    process = node_process('--params-file', str(bad))
+    assert process.wait() != 0
+    errors = [line for line in process.stderr_path.read_text().splitlines()
+              if 'error' in line.lower()]
+    assert len(errors) == 1, process.output
+    assert 'joint2.mass: must be >= 0' in errors[0]
+    assert 'got -1.0' in errors[0]
+    assert 'Traceback' not in process.output
+
+
+def test_unknown_mode_exits_with_its_name(node_process):
+    process = node_process('--params-file', str(CONFIG / 'seed_robot.yaml'),
+                           '-p', 'velocity_source:=guess')
+    assert process.wait() != 0
+    assert "velocity_source: must be one of message, differentiate, zero, got 'guess'" \
+        in process.stderr_path.read_text()
+    assert 'Traceback' not in process.output
+
+
+def test_unparsable_parameter_file_exits_without_traceback(tmp_path, node_process):
+    bad = tmp_path / 'mixed.yaml'
+    bad.write_text('inverse_dynamics:\n  ros__parameters:\n    gravity: [0, 0, -9.81]\n')
+    process = node_process('--params-file', str(bad))
+    assert process.wait() != 0
+    assert 'mixed.yaml' in process.stderr_path.read_text()
+    assert 'Traceback' not in process.output
