@@ -31,7 +31,7 @@ DDS discovery stays on this machine: every process started here gets
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a ROS_DOMAIN_ID of its own (31..39), so a
 benchmark never talks to a test run or to another benchmark.
 
-Run: ``python benchmarks/bench_node.py [--duration 30] [--segments 3] [--rates ...]``.
+Run: ``python benchmarks/bench_node.py [--duration 30] [--segments 6] [--rates ...]``.
 """
 
 import argparse
@@ -460,7 +460,7 @@ def _node_available():
         return False
 
 
-def run(duration=30.0, segments=3, rates=DEFAULT_RATES, sweep_duration=3.0,
+def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         executor_duration=5.0, include_node=None, driver_executor='events_once',
         relay_executor='single', log=print):
     """
@@ -607,10 +607,14 @@ def format_table(report):
     for point in report['sweep']:
         lines.append(row(f'{point["target"]} {point["rate_hz"]} Hz', point))
     if report['executors']:
-        lines += ['', 'executors at 1 kHz (target executor / driver executor)', header]
+        lines += ['', 'executors at 1 kHz (target executor / driver executor; single = '
+                  'SingleThreadedExecutor.spin(), events = EventsExecutor.spin(),',
+                  '  events_once = EventsExecutor.spin_once() in a loop, as shipped = '
+                  'what node.py runs)', header]
         for point in report['executors']:
-            lines.append(row(f'{point["target"]} {point["target_executor"]} / '
-                             f'{point["driver_executor"]}', point))
+            executor = point['target_executor'].replace('node', 'as shipped')
+            lines.append(row(f'{point["target"]} {executor} / {point["driver_executor"]}',
+                             point))
     codes = ', '.join(f'{label} {code}' for label, code in report['exit_codes'].items())
     lines.append(f'exit codes after SIGINT: {codes}')
     return '\n'.join(lines)
@@ -627,7 +631,7 @@ def main(argv=None):
     parser.add_argument('--role', choices=('bench', 'driver'), default='bench')
     parser.add_argument('--duration', type=float, default=30.0,
                         help='measured seconds per target at 1 kHz (driver: the window)')
-    parser.add_argument('--segments', type=int, default=3,
+    parser.add_argument('--segments', type=int, default=6,
                         help='relay/node alternations the 1 kHz time is split into')
     parser.add_argument('--rates', type=int, nargs='+', default=list(DEFAULT_RATES),
                         help='sweep rates [Hz], ascending')

@@ -88,6 +88,36 @@ def machine():
     }
 
 
+def cpu_counters():
+    """
+    Return the machine-wide CPU time counters of ``/proc/stat`` (all cores) [clock ticks].
+
+    :return: (busy, steal, total), or None where ``/proc/stat`` cannot be read.
+    """
+    try:
+        with open('/proc/stat') as stream:
+            fields = [int(value) for value in stream.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    user, nice, system, idle, iowait, irq, softirq, steal = fields
+    return user + nice + system + irq + softirq, steal, sum(fields)
+
+
+def machine_load(before, after):
+    """
+    Return how busy the whole machine was between two :func:`cpu_counters` readings.
+
+    :param before: the first reading.
+    :param after: the second reading.
+    :return: {'busy_percent', 'steal_percent'} of all cores' time, or {} if unknown.
+    """
+    if before is None or after is None or after[2] == before[2]:
+        return {}
+    total = after[2] - before[2]
+    return {'busy_percent': 100.0 * (after[0] - before[0]) / total,
+            'steal_percent': 100.0 * (after[1] - before[1]) / total}
+
+
 def format_targets(summary):
     """
     Return the headline figures beside their targets.
@@ -117,9 +147,14 @@ def main(argv=None):
     parser.add_argument('--compute-rounds', type=int, default=25)
     parser.add_argument('--duration', type=float, default=30.0,
                         help='measured seconds per target at 1 kHz')
-    parser.add_argument('--segments', type=int, default=3)
+    parser.add_argument('--segments', type=int, default=6,
+                        help='relay/node alternations the 1 kHz time is split into')
     parser.add_argument('--sweep-duration', type=float, default=3.0)
     parser.add_argument('--executor-duration', type=float, default=5.0)
+    parser.add_argument('--driver-executor', choices=bench_node.EXECUTOR_KINDS,
+                        default='events_once')
+    parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS, default='single',
+                        help='match the executor the node uses')
     arguments = parser.parse_args(argv)
     started = time.monotonic()
     about = machine()
@@ -132,12 +167,18 @@ def main(argv=None):
 
     print('\n== compute, per call, side by side with Pinocchio (median of '
           f'{arguments.compute_rounds} interleaved rounds) ==', flush=True)
+    counters = cpu_counters()
     compute = bench_compute.run(arguments.compute_rounds)
+    compute_load = machine_load(counters, cpu_counters())
     print(bench_compute.format_table(compute))
     print('\n== end to end over DDS: the node vs the null relay ==', flush=True)
+    counters = cpu_counters()
     node = bench_node.run(arguments.duration, arguments.segments,
                           sweep_duration=arguments.sweep_duration,
-                          executor_duration=arguments.executor_duration, log=log)
+                          executor_duration=arguments.executor_duration,
+                          driver_executor=arguments.driver_executor,
+                          relay_executor=arguments.relay_executor, log=log)
+    node_load = machine_load(counters, cpu_counters())
     print(bench_node.format_table(node))
 
     summary = dict(compute['summary'])
@@ -146,10 +187,18 @@ def main(argv=None):
     summary['load_average_start'] = about['load_average']
     summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())
     summary['bench_seconds'] = round(time.monotonic() - started, 1)
+    for label, load in (('compute', compute_load), ('e2e', node_load)):
+        for key, value in load.items():
+            summary[f'machine_{key}_during_{label}'] = round(value, 1)
     print('\n== targets ==')
     print(format_targets(summary))
     print(f'total {summary["bench_seconds"]:.0f} s, load average at the end '
           f'{summary["load_average_end"]}')
+    for label, load in (('compute', compute_load), ('end to end', node_load)):
+        if load:
+            print(f'whole machine during {label}: {load["busy_percent"]:.0f} % busy (all '
+                  f'processes, both benchmarks included), {load["steal_percent"]:.1f} % stolen '
+                  'by the hypervisor')
     print('BENCH_JSON ' + json.dumps(summary, sort_keys=True))
     return 0
 
