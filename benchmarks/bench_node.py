@@ -515,25 +515,29 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
 
     if executor_duration > 0:
         # (target, target executor, driver executor); 'node' is the node's own choice
-        combinations = [('relay', 'single', driver_executor),
-                        ('relay', 'events_once', driver_executor),
-                        ('relay', 'events', driver_executor),
-                        ('relay', 'single', 'single')]
+        # (target, target executor, driver executor, rate); 'node' is the node's own choice
+        combinations = [('relay', 'single', driver_executor, 1000),
+                        ('relay', 'events_once', driver_executor, 1000),
+                        ('relay', 'events', driver_executor, 1000),
+                        ('relay', 'single', 'single', 1000)]
         if include_node:
-            combinations += [('node', 'node', driver_executor),
-                             ('node', 'events_once', driver_executor)]
-        for number, (label, target_executor, driver_kind) in enumerate(combinations):
-            log(f'  executors: {label} {target_executor}, driver {driver_kind}')
+            combinations += [('node', 'node', driver_executor, 1000),
+                             ('node', 'events_once', driver_executor, 1000),
+                             ('node', 'node', driver_executor, 2000),
+                             ('node', 'events_once', driver_executor, 2000)]
+        for number, (label, target_executor, driver_kind, rate) in enumerate(combinations):
+            log(f'  executors: {label} {target_executor}, driver {driver_kind}, {rate} Hz')
             command = (relay_command(target_executor) if label == 'relay'
                        else node_command(target_executor))
             target = Target(label, command, DOMAIN_IDS[2 + number % (len(DOMAIN_IDS) - 2)])
             try:
-                point = summarize([run_driver(target, 1000, executor_duration, 1.0,
+                point = summarize([run_driver(target, rate, executor_duration, 1.0,
                                               driver_kind, ready_timeout=15.0)])
             finally:
-                target.stop()
+                exit_code = target.stop()
             point.update({'target': label, 'target_executor': target_executor,
-                          'driver_executor': driver_kind})
+                          'driver_executor': driver_kind, 'rate_hz': rate,
+                          'exit_code': exit_code})
             report['executors'].append(point)
 
     relay = report['main'].get('relay', {})
@@ -566,6 +570,13 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         'sweep_max_lossless_hz_node': lossless.get('node'),
         'sweep_max_lossless_hz_relay': lossless.get('relay'),
     }
+    for point in report['executors']:
+        if point['driver_executor'] != driver_executor:
+            continue
+        executor = point['target_executor'].replace('node', 'as_shipped')
+        prefix = f'executor_{point["target"]}_{executor}_{point["rate_hz"] // 1000}khz'
+        for key in ('cpu_percent', 'p50_us', 'p99_us', 'loss'):
+            report['summary'][f'{prefix}_{key}'] = point.get(key)
     return report
 
 
@@ -580,11 +591,11 @@ def format_table(report):
     :param report: what :func:`run` returned.
     :return: a multi-line string.
     """
-    header = (f'{"":<30}{"Hz":>6}{"sent":>7}{"recv":>7}{"loss":>8}{"p50 us":>9}{"p99 us":>9}'
+    header = (f'{"":<34}{"Hz":>6}{"sent":>7}{"recv":>7}{"loss":>8}{"p50 us":>9}{"p99 us":>9}'
               f'{"max us":>9}{"CPU %":>7}')
 
     def row(title, figures):
-        line = (f'{title:<30}{_cell(figures.get("achieved_rate_hz"), ".0f"):>6}'
+        line = (f'{title:<34}{_cell(figures.get("achieved_rate_hz"), ".0f"):>6}'
                 f'{figures.get("sent", 0):>7}{figures.get("received", 0):>7}'
                 f'{_cell(figures.get("loss"), ".4f"):>8}{_cell(figures.get("p50_us"), ".0f"):>9}'
                 f'{_cell(figures.get("p99_us"), ".0f"):>9}{_cell(figures.get("max_us"), ".0f"):>9}'
@@ -600,21 +611,24 @@ def format_table(report):
     for label, figures in report['main'].items():
         lines.append(row(label, figures))
         if 'rss_growth_mb' in figures:
-            lines.append(f'{"":<30}RSS {figures["rss_start_mb"]:.1f} -> '
+            lines.append(f'{"":<34}RSS {figures["rss_start_mb"]:.1f} -> '
                          f'{figures["rss_end_mb"]:.1f} MB (growth {figures["rss_growth_mb"]:+.2f})'
                          f', driver schedule slips {figures["schedule_slips"]}')
     lines += ['', f'rate sweep (a target stops once it loses > {SATURATED_LOSS:.0%})', header]
     for point in report['sweep']:
         lines.append(row(f'{point["target"]} {point["rate_hz"]} Hz', point))
     if report['executors']:
-        lines += ['', 'executors at 1 kHz (target executor / driver executor; single = '
+        lines += ['', 'executors (target executor / driver executor, rate; single = '
                   'SingleThreadedExecutor.spin(), events = EventsExecutor.spin(),',
                   '  events_once = EventsExecutor.spin_once() in a loop, as shipped = '
                   'what node.py runs)', header]
         for point in report['executors']:
             executor = point['target_executor'].replace('node', 'as shipped')
-            lines.append(row(f'{point["target"]} {executor} / {point["driver_executor"]}',
-                             point))
+            line = row(f'{point["target"]} {executor} / {point["driver_executor"]} '
+                       f'{point["rate_hz"] // 1000}k', point)
+            if point['exit_code'] != 0:
+                line += f'  (exit code {point["exit_code"]} after SIGINT)'
+            lines.append(line)
     codes = ', '.join(f'{label} {code}' for label, code in report['exit_codes'].items())
     lines.append(f'exit codes after SIGINT: {codes}')
     return '\n'.join(lines)
