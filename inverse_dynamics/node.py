@@ -51,6 +51,7 @@ from inverse_dynamics.model import (
     RobotModel,
 )
 from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.urdf import model_from_urdf
 import numpy as np
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
@@ -310,6 +311,9 @@ class _Pipeline:
         self.velocity_source = options['velocity_source']
         self.differentiate_acceleration = (options['acceleration_source'] == 'differentiate'
                                            and options['include_inertia'])
+        # Only differentiation needs the header stamps; otherwise they are just copied.
+        self.differentiating = (self.velocity_source == 'differentiate'
+                                or self.differentiate_acceleration)
         self.include_coriolis = options['include_coriolis']
         self.include_gravity = options['include_gravity']
         self.limits = model.effort_limits
@@ -383,8 +387,9 @@ class _Pipeline:
             np.take(np.asarray(velocity, dtype=np.float64), index, out=qd)
             if not np.isfinite(qd).all():
                 return 'non_finite', f'non-finite velocity: {qd.tolist()}'
-        stamp = message.header.stamp
-        self.reset = differentiator.step(stamp.sec * 1_000_000_000 + stamp.nanosec)
+        if self.differentiating:
+            stamp = message.header.stamp
+            self.reset = differentiator.step(stamp.sec * 1_000_000_000 + stamp.nanosec)
         velocity_valid = True
         if source == 'differentiate':
             np.copyto(qd, differentiator.velocity(q))
@@ -405,7 +410,8 @@ class _Pipeline:
                 np.clip(tau, -self.limits, self.limits, out=tau)
         np.copyto(self.effort, tau)
         np.copyto(self.command, tau)
-        differentiator.commit()
+        if self.differentiating:
+            differentiator.commit()
         return None
 
 
@@ -567,7 +573,6 @@ class InverseDynamicsNode(Node):
             description = self._description if description is None else description
             model = None
             if description is not None:
-                from inverse_dynamics.urdf import model_from_urdf
                 model = model_from_urdf(description, options['base_link'] or None,
                                         options['tip_link'] or None, gravity=gravity,
                                         source='robot_description')
@@ -622,6 +627,9 @@ class InverseDynamicsNode(Node):
     def _validate_parameters(self, parameters) -> SetParametersResult:
         values = self._current_values()
         managed = set(values)
+        self._pending = None
+        if not any(parameter.name in managed for parameter in parameters):
+            return SetParametersResult(successful=True)  # ROS's own parameters (use_sim_time)
         for parameter in parameters:
             if parameter.name not in managed:
                 continue  # ROS's own parameters (use_sim_time, ...)

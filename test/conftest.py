@@ -21,6 +21,7 @@ sets it; otherwise one in 11..19). Every test node lives in a namespace of its o
 and a counter), so parallel test runs on one domain never see each other's topics.
 """
 
+import faulthandler
 import itertools
 import os
 import threading
@@ -33,8 +34,13 @@ if not os.environ.get('ROS_DOMAIN_ID'):
     os.environ['ROS_DOMAIN_ID'] = str(11 + os.getpid() % 9)
 DOMAIN_ID = int(os.environ['ROS_DOMAIN_ID'])
 TIMEOUT = 10.0  # [s] for any single wait; a pass takes milliseconds
+WATCHDOG = 150.0  # [s] for one whole test: beyond it the run stops with every thread's stack
 
 _namespaces = itertools.count()
+
+
+def pytest_configure(config):
+    config.addinivalue_line('markers', 'dds: talks over DDS (runs under the watchdog)')
 
 
 def unique_namespace() -> str:
@@ -164,6 +170,17 @@ class Ros:
         self.executor.shutdown(timeout_sec=TIMEOUT)
         self._thread.join(TIMEOUT)
         self.context.try_shutdown()
+
+
+@pytest.fixture(autouse=True)
+def watchdog(request):
+    """Stop the run with all stacks if a DDS test hangs (a blocked middleware call, say)."""
+    if not request.node.get_closest_marker('dds'):
+        yield
+        return
+    faulthandler.dump_traceback_later(WATCHDOG, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()
 
 
 @pytest.fixture(scope='module')

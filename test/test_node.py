@@ -29,6 +29,7 @@ from inverse_dynamics import (
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.dds
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 SEED = load_parameters_file(CONFIG / 'seed_robot.yaml')
 SEED_MODEL = load_model(CONFIG / 'seed_robot.yaml')
@@ -89,6 +90,10 @@ def test_seed_state_with_zero_acceleration_gives_the_seed_numbers(make_node):
     np.testing.assert_allclose(answer[0].effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
     assert answer[0].header.frame_id == 'base'
     assert sum(node.drop_counts.values()) == 0
+    # Nothing is differentiated, so repeated stamps (connect resends) are no stamp faults.
+    answer = probe.exchange(joint_state(stamp_ns=1_234_567_890))
+    assert_answer(answer, expected, stamp_ns=1_234_567_890)
+    assert sum(node.reset_counts.values()) == 0
 
 
 def test_differentiated_acceleration_equals_the_core(make_node):
@@ -372,3 +377,16 @@ def test_invalid_start_configuration_raises_config_error(ros, case):
         InverseDynamicsNode(context=ros.context, namespace=unique_namespace(),
                             parameter_overrides=overrides)
     assert '\n' not in str(raised.value)
+
+
+def test_example_controller_configuration_matches_the_seed_robot():
+    import yaml
+
+    document = yaml.safe_load((CONFIG / 'forward_command_controller.yaml').read_text())
+    controllers = document['controller_manager']['ros__parameters']
+    assert controllers['effort_controller']['type'] == \
+        'forward_command_controller/ForwardCommandController'
+    controller = document['effort_controller']['ros__parameters']
+    assert controller['interface_name'] == 'effort'
+    # Float64MultiArray has no names: the controller's joint order must be the model's.
+    assert tuple(controller['joints']) == JOINTS

@@ -32,6 +32,7 @@ import numpy as np
 import pytest
 from test_node import joint_state
 
+pytestmark = pytest.mark.dds
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 SEED = load_parameters_file(CONFIG / 'seed_robot.yaml')
 MODEL = load_model(CONFIG / 'seed_robot.yaml')

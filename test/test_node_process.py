@@ -28,6 +28,7 @@ import pytest
 from test_node import joint_state, Q, QD, SEED_C_QD_PLUS_G
 import yaml
 
+pytestmark = pytest.mark.dds
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
 

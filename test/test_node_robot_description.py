@@ -20,6 +20,7 @@ from inverse_dynamics.urdf import model_from_urdf
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.dds
 GRAVITY = (0.0, 0.0, -9.81)
 ARM = """<?xml version="1.0"?>
 <robot name="small_arm">

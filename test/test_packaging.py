@@ -33,6 +33,7 @@ import time
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = 'inverse_dynamics'
 EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params')
