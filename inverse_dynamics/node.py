@@ -632,7 +632,7 @@ class InverseDynamicsNode(Node):
             return SetParametersResult(successful=True)  # ROS's own parameters (use_sim_time)
         for parameter in parameters:
             if parameter.name not in managed:
-                continue  # ROS's own parameters (use_sim_time, ...)
+                continue
             if parameter.type_ == Parameter.Type.NOT_SET:
                 return SetParametersResult(
                     successful=False, reason=f'{parameter.name}: cannot be deleted')
