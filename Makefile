@@ -4,9 +4,11 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 
-# DDS discovery stays on this machine, on a domain of our own (override on the command line).
+# DDS discovery stays on this machine, on domains of our own (override on the command line:
+# make test ROS_DOMAIN_ID=12); the benchmarks choose theirs per process.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
-ROS_DOMAIN_ID ?= 57
+ROS_DOMAIN_ID = 57
+demo: ROS_DOMAIN_ID = 58
 export ROS_DOMAIN_ID
 
 .PHONY: all demo test bench lint clean

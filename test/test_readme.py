@@ -1,0 +1,89 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The README's promises: its commands run as written and its reference is complete."""
+
+import importlib.metadata
+import os
+from pathlib import Path
+import re
+import shlex
+import subprocess
+import sys
+
+from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS
+from inverse_dynamics.options import NODE_OPTIONS
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / 'README.md').read_text()
+BLOCKS = re.findall(r'```[a-z]*\n(.*?)```', README, flags=re.S)
+
+
+def _command_blocks(program):
+    """Return (command words, next block) for each block that runs ``program``."""
+    found = []
+    for index, block in enumerate(BLOCKS):
+        text = block.replace('\\\n', ' ')
+        if text.startswith(program + ' '):
+            words = shlex.split(text.splitlines()[0])
+            following = BLOCKS[index + 1] if index + 1 < len(BLOCKS) else ''
+            found.append((words, following))
+    return found
+
+
+def _run(words):
+    executable = Path(sys.executable).with_name(words[0])
+    return subprocess.run([str(executable), *words[1:]], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120, env=dict(os.environ))
+
+
+def test_compute_torques_example_prints_what_the_readme_shows():
+    examples = _command_blocks('compute_torques')
+    assert examples, 'the README shows no compute_torques command'
+    for words, shown in examples:
+        result = _run(words)
+        assert result.returncode == 0, result.stderr
+        assert result.stdout == shown
+
+
+@pytest.mark.parametrize('option', NODE_OPTIONS, ids=lambda option: option.name)
+def test_every_node_parameter_is_documented(option):
+    assert re.search(rf'^\| `{option.name}` \|', README, flags=re.M), option.name
+
+
+@pytest.mark.parametrize('key', JOINT_KEYS + ('joints', 'gravity'))
+def test_every_model_key_is_documented(key):
+    assert f'`{key}`' in README or f'`<joint>.{key}`' in README
+
+
+def test_inertia_keys_are_documented():
+    assert '`<joint>.inertia.{' + ','.join(INERTIA_KEYS) + '}`' in README
+
+
+def test_urdf_to_params_example_prints_what_the_readme_shows():
+    # example-robot-data (test-only) ships the URDF
+    urdf = importlib.metadata.distribution('example-robot-data').locate_file(
+        'cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf')
+    examples = _command_blocks('urdf_to_params')
+    assert examples, 'the README shows no urdf_to_params command'
+    for words, shown in examples:
+        assert words == ['urdf_to_params', 'ur5_robot.urdf']
+        result = _run(['urdf_to_params', str(urdf)])
+        assert result.returncode == 0, result.stderr
+        lines = iter(result.stdout.splitlines())
+        for expected in shown.splitlines():
+            if expected.strip() in ('# ...', '...'):
+                continue
+            assert expected in lines, f'{expected!r} is not in the output (in order)'
