@@ -462,7 +462,7 @@ def _node_available():
 
 def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         executor_duration=5.0, include_node=None, driver_executor='events_once',
-        relay_executor='single', log=print):
+        relay_executor='events_once', log=print):
     """
     Run the end-to-end benchmark: 1 kHz interleaved, rate sweep, executor comparison.
 
@@ -514,7 +514,6 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
             report['exit_codes'][label] = target.stop()
 
     if executor_duration > 0:
-        # (target, target executor, driver executor); 'node' is the node's own choice
         # (target, target executor, driver executor, rate); 'node' is the node's own choice
         combinations = [('relay', 'single', driver_executor, 1000),
                         ('relay', 'events_once', driver_executor, 1000),
@@ -522,9 +521,9 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
                         ('relay', 'single', 'single', 1000)]
         if include_node:
             combinations += [('node', 'node', driver_executor, 1000),
-                             ('node', 'events_once', driver_executor, 1000),
+                             ('node', 'single', driver_executor, 1000),
                              ('node', 'node', driver_executor, 2000),
-                             ('node', 'events_once', driver_executor, 2000)]
+                             ('node', 'single', driver_executor, 2000)]
         for number, (label, target_executor, driver_kind, rate) in enumerate(combinations):
             log(f'  executors: {label} {target_executor}, driver {driver_kind}, {rate} Hz')
             command = (relay_command(target_executor) if label == 'relay'
@@ -654,7 +653,7 @@ def main(argv=None):
                         help='seconds per executor combination; 0 skips them')
     parser.add_argument('--no-node', action='store_true', help='run the null relay only')
     parser.add_argument('--driver-executor', choices=EXECUTOR_KINDS, default='events_once')
-    parser.add_argument('--relay-executor', choices=EXECUTOR_KINDS, default='single')
+    parser.add_argument('--relay-executor', choices=EXECUTOR_KINDS, default='events_once')
     parser.add_argument('--rate', type=float, default=1000.0, help='driver: rate [Hz]')
     parser.add_argument('--warmup', type=float, default=1.0, help='driver: lead-in [s]')
     parser.add_argument('--executor', choices=EXECUTOR_KINDS, default='single',

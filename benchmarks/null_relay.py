@@ -16,10 +16,10 @@
 Null relay: the inverse_dynamics node's topics and QoS with no dynamics and no validation.
 
 The floor that the end-to-end benchmark compares the real node against: it subscribes
-``joint_states`` (sensor-data QoS) and, per message, publishes ``joint_torques``
-(sensor_msgs/JointState: the input's header, names, positions and velocities, effort = 0) and
-``effort_commands`` (std_msgs/Float64MultiArray of zeros), both reliable with depth 10, exactly
-like the node. Whatever the node costs beyond this relay is the price of its own work.
+``joint_states`` and, per message, publishes ``joint_torques`` (sensor_msgs/JointState: the
+input's header, names, positions and velocities, effort = 0) and ``effort_commands``
+(std_msgs/Float64MultiArray of zeros), with the node's own QoS profiles (imported from it).
+Whatever the node costs beyond this relay is the price of its own work.
 
 Run: ``python benchmarks/null_relay.py [--executor single|events|events_once]`` (set
 ``ROS_AUTOMATIC_DISCOVERY_RANGE`` and ``ROS_DOMAIN_ID`` first).
@@ -28,11 +28,9 @@ Run: ``python benchmarks/null_relay.py [--executor single|events|events_once]`` 
 import argparse
 import sys
 
+from inverse_dynamics.node import INPUT_QOS, OUTPUT_QOS
 import rclpy
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
-from rclpy.qos import QoSProfile
-from rclpy.qos import ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from spinning import EXECUTOR_KINDS
 from spinning import make_executor
@@ -45,10 +43,9 @@ class NullRelay(Node):
 
     def __init__(self, **kwargs):
         super().__init__('null_relay', **kwargs)
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self._torques = self.create_publisher(JointState, 'joint_torques', reliable)
-        self._commands = self.create_publisher(Float64MultiArray, 'effort_commands', reliable)
-        self.create_subscription(JointState, 'joint_states', self._relay, qos_profile_sensor_data)
+        self._torques = self.create_publisher(JointState, 'joint_torques', OUTPUT_QOS)
+        self._commands = self.create_publisher(Float64MultiArray, 'effort_commands', OUTPUT_QOS)
+        self.create_subscription(JointState, 'joint_states', self._relay, INPUT_QOS)
 
     def _relay(self, message):
         zeros = [0.0] * len(message.name)

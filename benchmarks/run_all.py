@@ -153,7 +153,8 @@ def main(argv=None):
     parser.add_argument('--executor-duration', type=float, default=5.0)
     parser.add_argument('--driver-executor', choices=bench_node.EXECUTOR_KINDS,
                         default='events_once')
-    parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS, default='single',
+    parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS,
+                        default='events_once',
                         help='match the executor the node uses')
     arguments = parser.parse_args(argv)
     started = time.monotonic()

@@ -65,7 +65,8 @@ from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
@@ -85,6 +86,14 @@ DROP_REASONS = (
 RESET_REASONS = ('backwards', 'repeated', 'gap')
 WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
 _INDEX_CACHE_SIZE = 64  # distinct JointState.name tuples remembered per model
+# Best effort, so reliable and best-effort publishers both connect (the sensor-data profile),
+# but 100 deep: at 1 kHz a 100 ms stall of this process loses nothing (depth 5 lost 0.5% in the
+# benchmark, as much as a node doing no work at all). Both are overridable at start-up with the
+# qos_overrides.<topic>.<publisher|subscription>.<policy> parameters.
+INPUT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       durability=DurabilityPolicy.VOLATILE)
+OUTPUT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
 _SPIN_TIMEOUT = 0.1  # [s] longest wait of the executor loop before it checks for shutdown
 _RCLError = rclpy_implementation.RCLError
 
@@ -506,14 +515,17 @@ class InverseDynamicsNode(Node):
         configuration = self._configure(self._current_values())
         self._install(configuration)
 
-        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self._torques_publisher = self.create_publisher(JointState, 'joint_torques', reliable)
+        overridable = QoSOverridingOptions.with_default_policies()
+        self._torques_publisher = self.create_publisher(
+            JointState, 'joint_torques', OUTPUT_QOS, qos_overriding_options=overridable)
         self._commands_publisher = self.create_publisher(
-            Float64MultiArray, 'effort_commands', reliable)
+            Float64MultiArray, 'effort_commands', OUTPUT_QOS, qos_overriding_options=overridable)
         self._diagnostics_publisher = self.create_publisher(
-            DiagnosticArray, '/diagnostics', reliable)
+            DiagnosticArray, '/diagnostics', QoSProfile(
+                depth=10, reliability=ReliabilityPolicy.RELIABLE))
         self._joint_states = self.create_subscription(
-            JointState, 'joint_states', self._on_joint_state, qos_profile_sensor_data)
+            JointState, 'joint_states', self._on_joint_state, INPUT_QOS,
+            qos_overriding_options=overridable)
         if configuration.options['model_source'] == 'robot_description':
             latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL)

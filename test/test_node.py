@@ -114,6 +114,19 @@ def test_best_effort_publisher_is_answered(make_node):
     assert_answer(probe.connect(joint_state()), SEED_C_QD_PLUS_G, tolerance=1e-8)
 
 
+def test_queue_depths_default_to_100_and_are_overridable(make_node):
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    prefix = f'qos_overrides.{node.get_namespace()}'
+    assert node.get_parameter(f'{prefix}/joint_states.subscription.depth').value == 100
+    assert node.get_parameter(f'{prefix}/joint_states.subscription.reliability').value == \
+        'best_effort'
+    assert node.get_parameter(f'{prefix}/joint_torques.publisher.depth').value == 100
+    assert node.get_parameter(f'{prefix}/effort_commands.publisher.reliability').value == \
+        'reliable'
+    # A reliable publisher still connects to the best-effort subscription.
+    assert_answer(probe.connect(joint_state()), SEED_C_QD_PLUS_G, tolerance=1e-8)
+
+
 def test_default_robot_without_joints_parameter(make_node):
     node, probe = make_node({'acceleration_source': 'zero', 'joint2.mass': 2.5})
     # The embedded seed robot, with the one override applied on top.
