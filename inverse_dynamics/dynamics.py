@@ -355,6 +355,64 @@ def _rnea_batch(packed, gravity, q, qd, qdd, tau):
         _rnea(packed, gravity, q[k], qd[k], qdd[k], tau[k])
 
 
+@njit(**_JIT)
+def gather_finite(source, index, out):
+    """
+    Write ``source[index]`` into ``out``; return whether every value written is finite.
+
+    A hot-path kernel (the node's): it trusts its arguments, so check them first.
+
+    :param source: float64 values, any buffer (numpy array or ``array.array('d')``).
+    :param index: int array, ``out.shape[0]`` positions into ``source``, all in range.
+    :param out: float64 array to fill.
+    :return: true if no value is NaN or infinite.
+    """
+    finite = True
+    for k in range(index.shape[0]):
+        value = source[index[k]]
+        out[k] = value
+        if not math.isfinite(value):
+            finite = False
+    return finite
+
+
+@njit(**_JIT)
+def saturated_inverse_dynamics(packed, gravity, q, qd, qdd, limits, tau, saturated):
+    """
+    Write tau (RNEA) clipped to +-limits into ``tau``; return how many joints were clipped.
+
+    A hot-path kernel (the node's): it trusts its arguments (``model.packed``, a gravity
+    vector, arrays of length dof), so check them first.
+
+    :param packed: ``RobotModel.packed``.
+    :param gravity: gravity [m/s^2] (zeros to leave g(q) out).
+    :param q: joint positions [rad | m].
+    :param qd: joint velocities [rad/s | m/s].
+    :param qdd: joint accelerations [rad/s^2 | m/s^2].
+    :param limits: effort limits [N m | N], ``inf`` for none.
+    :param tau: output efforts [N m | N].
+    :param saturated: output bool flags, true where tau was clipped.
+    :return: the number of clipped joints, or -1 if an effort is not finite (nothing clipped).
+    """
+    _rnea(packed, gravity, q, qd, qdd, tau)
+    for i in range(tau.shape[0]):
+        if not math.isfinite(tau[i]):
+            return -1
+    clipped = 0
+    for i in range(tau.shape[0]):
+        limit = limits[i]
+        if tau[i] > limit:
+            tau[i] = limit
+        elif tau[i] < -limit:
+            tau[i] = -limit
+        else:
+            saturated[i] = False
+            continue
+        saturated[i] = True
+        clipped += 1
+    return clipped
+
+
 def _vector(model: RobotModel, name: str, value) -> np.ndarray:
     array = np.ascontiguousarray(value, dtype=np.float64)
     if array.shape != (model.dof,):

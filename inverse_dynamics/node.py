@@ -39,7 +39,7 @@ import time
 from typing import Any, Dict, Mapping, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from inverse_dynamics.dynamics import inverse_dynamics
+from inverse_dynamics.dynamics import gather_finite, saturated_inverse_dynamics
 from inverse_dynamics.model import (
     ConfigError,
     DEFAULT_GRAVITY,
@@ -326,9 +326,10 @@ class _Pipeline:
         self.differentiating = (self.velocity_source == 'differentiate'
                                 or self.differentiate_acceleration)
         self.include_coriolis = options['include_coriolis']
-        self.include_gravity = options['include_gravity']
+        self.packed = model.packed
+        self.gravity = model.gravity if options['include_gravity'] else np.zeros(3)
         self.limits = model.effort_limits
-        self.limited = bool(np.isfinite(self.limits).any())
+        self.clipped = np.zeros(dof, dtype=bool)
         self.zeros = np.zeros(dof)
         self.saturated = None
         self.reset = None
@@ -347,8 +348,11 @@ class _Pipeline:
         self.qd = np.frombuffer(self.torques.velocity, dtype=np.float64)
         self.effort = np.frombuffer(self.torques.effort, dtype=np.float64)
         self.command = np.frombuffer(self.commands.data, dtype=np.float64)
-        # Load the compiled kernels now rather than on the first message of a control loop.
-        inverse_dynamics(model, self.zeros, self.zeros, self.zeros)
+        # Load the compiled kernels now rather than on the first message of a control loop
+        # (with the argument types the messages bring: array.array buffers, intp indices).
+        gather_finite(self.torques.position, np.arange(dof, dtype=np.intp), self.q)
+        saturated_inverse_dynamics(self.packed, self.gravity, self.zeros, self.zeros,
+                                   self.zeros, self.limits, self.effort, self.clipped)
 
     def _index(self, names: tuple):
         if len(self._index_cache) >= _INDEX_CACHE_SIZE:
@@ -388,15 +392,15 @@ class _Pipeline:
             return 'length_mismatch', f'{len(message.effort)} efforts for {count} names'
         q = self.q
         qd = self.qd
-        np.take(np.asarray(position, dtype=np.float64), index, out=q)
-        if not np.isfinite(q).all():
+        # One compiled call per step: a control loop meets this code with cold caches, where
+        # every extra numpy call costs microseconds.
+        if not gather_finite(position, index, q):
             return 'non_finite', f'non-finite position: {q.tolist()}'
         source = self.velocity_source
         if source == 'message':
             if not count or not len(velocity):
                 return 'missing_velocity', 'empty velocity (velocity_source is message)'
-            np.take(np.asarray(velocity, dtype=np.float64), index, out=qd)
-            if not np.isfinite(qd).all():
+            if not gather_finite(velocity, index, qd):
                 return 'non_finite', f'non-finite velocity: {qd.tolist()}'
         if self.differentiating:
             stamp = message.header.stamp
@@ -409,18 +413,13 @@ class _Pipeline:
             qdd = differentiator.acceleration(qd, velocity_valid)
         else:
             qdd = self.zeros
-        tau = inverse_dynamics(self.model, q, qd if self.include_coriolis else self.zeros, qdd,
-                               self.include_gravity)
-        if not np.isfinite(tau).all():
-            return 'non_finite_effort', f'efforts overflowed: {tau.tolist()}'
-        self.saturated = None
-        if self.limited:
-            over = np.abs(tau) > self.limits
-            if over.any():
-                self.saturated = over
-                np.clip(tau, -self.limits, self.limits, out=tau)
-        np.copyto(self.effort, tau)
-        np.copyto(self.command, tau)
+        clipped = saturated_inverse_dynamics(
+            self.packed, self.gravity, q, qd if self.include_coriolis else self.zeros, qdd,
+            self.limits, self.effort, self.clipped)
+        if clipped < 0:
+            return 'non_finite_effort', f'efforts overflowed: {self.effort.tolist()}'
+        self.saturated = self.clipped if clipped else None
+        np.copyto(self.command, self.effort)
         if self.differentiating:
             differentiator.commit()
         return None

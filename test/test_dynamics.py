@@ -14,6 +14,7 @@
 
 """Core numerics against independent references: seed document, closed forms, Pinocchio."""
 
+import array
 import math
 from pathlib import Path
 
@@ -28,6 +29,7 @@ from inverse_dynamics import (
     mass_matrix,
     model_from_parameters,
 )
+from inverse_dynamics.dynamics import gather_finite, saturated_inverse_dynamics
 from inverse_dynamics.model import flatten_parameters, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
@@ -331,3 +333,41 @@ def test_long_chain_matches_pinocchio():
 def test_wrong_shapes_raise_instead_of_reading_out_of_bounds(seed, call):
     with pytest.raises(ValueError, match='expected|differ'):
         call(seed)
+
+
+def test_gather_finite_reads_array_buffers_by_index():
+    source = array.array('d', [0.5, -1.0, 2.5, 7.0])
+    out = np.empty(3)
+    assert gather_finite(source, np.array([2, 0, 3], dtype=np.intp), out)
+    np.testing.assert_array_equal(out, [2.5, 0.5, 7.0])
+    source[0] = float('nan')
+    assert not gather_finite(source, np.array([2, 0, 3], dtype=np.intp), out)
+    source[0] = float('inf')
+    assert not gather_finite(source, np.array([0, 1, 2], dtype=np.intp), out)
+    assert gather_finite(source, np.array([1, 2, 3], dtype=np.intp), out)
+
+
+def test_saturated_inverse_dynamics_is_the_rnea_clipped_to_the_limits(seed):
+    tau = inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD)
+    limits = np.array([5.0, np.inf, 0.1, np.inf, 0.005, 1.0])
+    out = np.empty(6)
+    flags = np.zeros(6, dtype=bool)
+    clipped = saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, SEED_QD, SEED_QDD,
+                                         limits, out, flags)
+    assert clipped == 3
+    np.testing.assert_array_equal(flags, [True, False, True, False, True, False])
+    np.testing.assert_array_equal(out, np.clip(tau, -limits, limits))
+    # without limits: exactly the RNEA, flags cleared; zero gravity removes g(q)
+    clipped = saturated_inverse_dynamics(seed.packed, np.zeros(3), SEED_Q, SEED_QD, SEED_QDD,
+                                         np.full(6, np.inf), out, flags)
+    assert clipped == 0 and not flags.any()
+    np.testing.assert_array_equal(
+        out, inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD, include_gravity=False))
+    # negative side, and a non-finite input reported as -1
+    assert saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, SEED_QD, -100 * SEED_QDD,
+                                      np.full(6, 1.0), out, flags) > 0
+    assert out.min() == -1.0
+    qd = SEED_QD.copy()
+    qd[0] = np.nan
+    assert saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, qd, SEED_QDD,
+                                      limits, out, flags) == -1
