@@ -508,8 +508,11 @@ class InverseDynamicsNode(Node):
         if 'gravity' not in names:
             names.append('gravity')
         for name in names:
+            # The joint list fixes the order of effort_commands, which a controller reads by
+            # position: changing it under a running controller would swap its joints.
             self._declare(name, values[name], ParameterDescriptor(
-                description=_model_description(name), dynamic_typing=True))
+                description=_model_description(name), dynamic_typing=True,
+                read_only=name == 'joints'))
         self._model_names = tuple(names)
         configuration = self._configure(self._current_values())
         self._install(configuration)

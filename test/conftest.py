@@ -137,8 +137,19 @@ class Probe:
             with self.lock:
                 if self.lock.wait_for(lambda: len(self.torques) > torques
                                       and len(self.commands) > commands, 0.2):
-                    return self.torques[-1], self.commands[-1]
-        raise AssertionError('the node never answered')
+                    break
+        else:
+            raise AssertionError('the node never answered')
+        # Answers to earlier resends may still be on their way: let them land now, so that
+        # exchange() cannot take one of them for the answer to its own message.
+        settled = self.counts()
+        while time.monotonic() < deadline:
+            time.sleep(0.25)
+            if self.counts() == settled:
+                break
+            settled = self.counts()
+        with self.lock:
+            return self.torques[-1], self.commands[-1]
 
     def destroy(self, ros):
         ros.executor.remove_node(self.node)

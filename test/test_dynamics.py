@@ -319,6 +319,9 @@ def test_long_chain_matches_pinocchio():
     q, qd, qdd = rng.uniform(-2, 2, (3, 25))
     assert_close(inverse_dynamics(model, q, qd, qdd), pin.rnea(chain, data, q, qd, qdd))
     assert_close(coriolis_matrix(model, q, qd), pin.computeCoriolisMatrix(chain, data, q, qd))
+    expected_mass = pin.crba(chain, data, q).copy()
+    assert_close(mass_matrix(model, q), np.triu(expected_mass) + np.triu(expected_mass, 1).T)
+    assert_close(gravity_vector(model, q), pin.computeGeneralizedGravity(chain, data, q))
 
 
 @pytest.mark.parametrize('call', [

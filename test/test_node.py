@@ -34,7 +34,8 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 SEED = load_parameters_file(CONFIG / 'seed_robot.yaml')
 SEED_MODEL = load_model(CONFIG / 'seed_robot.yaml')
 JOINTS = SEED_MODEL.joint_names
-# The seed state (reference/SEED_CASE.md): q [rad, rad, m, rad, rad, rad], qd [rad/s, m/s].
+# The seed state of the seed document (see config/seed_robot.yaml): q [rad, rad, m, rad, rad,
+# rad], qd [rad/s, m/s].
 Q = np.array([0.8726646259971648, 0.5235987755982988, 0.15, 1.5707963267948966,
               -0.5235987755982988, 0.17453292519943295])
 QD = np.array([0.2, 0.3, 0.0, 0.0, 0.0, 0.0])
@@ -254,6 +255,7 @@ REJECTED = {
     'unknown mode': ('acceleration_source', 'guess', 'acceleration_source: must be one of'),
     'negative filter': ('acceleration_filter_hz', -3.0, 'acceleration_filter_hz: must be >='),
     'read-only model source': ('model_source', 'robot_description', 'read-only'),
+    'read-only joint list': ('joints', list(reversed(JOINTS)), 'read-only'),
 }
 
 

@@ -162,19 +162,26 @@ def test_zero_max_gap_means_no_limit():
 
 # The node over DDS -------------------------------------------------------------------------
 
-def _stream(probe, count, with_velocity):
+def _stream(node, probe, count, with_velocity):
+    """Return the answers, the exact samples, and the node's resets after the stream's start."""
     answers, samples = [], []
     for k, stamp in enumerate(stamps(count)):
         q, qd, qdd = trajectory((stamp - T0_NS) * 1e-9)
         samples.append((q, qd, qdd))
         message = joint_state(q=q, qd=qd if with_velocity else None, stamp_ns=stamp)
-        answers.append(probe.connect(message) if k == 0 else probe.exchange(message))
-    return answers, samples
+        if k == 0:
+            # connect() may resend the first message (a repeated stamp, counted as a reset)
+            answers.append(probe.connect(message))
+            baseline = node.reset_counts
+        else:
+            answers.append(probe.exchange(message))
+    resets = {reason: count - baseline[reason] for reason, count in node.reset_counts.items()}
+    return answers, samples, resets
 
 
 def test_sinusoid_with_measured_velocity(make_node):
     node, probe = make_node(SEED)
-    answers, samples = _stream(probe, 300, with_velocity=True)
+    answers, samples, resets = _stream(node, probe, 300, with_velocity=True)
     q, qd, _ = samples[0]
     np.testing.assert_allclose(answers[0][0].effort, inverse_dynamics(MODEL, q, qd, 0 * q),
                                atol=1e-9)
@@ -188,12 +195,12 @@ def test_sinusoid_with_measured_velocity(make_node):
         worst = max(worst, np.max(np.abs(inverse_dynamics(MODEL, q, qd, qdd)
                                          - inverse_dynamics(MODEL, q, qd, 0 * q)) / tolerance))
     assert worst > 20
-    assert sum(node.reset_counts.values()) == 0
+    assert sum(resets.values()) == 0
 
 
 def test_sinusoid_with_differentiated_velocity(make_node):
     node, probe = make_node(dict(SEED, velocity_source='differentiate'))
-    answers, samples = _stream(probe, 300, with_velocity=False)
+    answers, samples, resets = _stream(node, probe, 300, with_velocity=False)
     np.testing.assert_array_equal(answers[0][0].velocity, 0.0)
     q0, qd0, _ = samples[0]
     np.testing.assert_allclose(answers[0][0].effort, inverse_dynamics(MODEL, q0, 0 * q0, 0 * q0),
@@ -240,14 +247,18 @@ def test_stamp_faults_restart_differentiation(make_node):
     previous = {}
     for k, (stamp, value, reason, against) in enumerate(sequence):
         qd = np.full(6, value)
-        before = node.reset_counts
         message = joint_state(q=q, qd=qd, stamp_ns=stamp)
-        torques, _ = probe.connect(message) if k == 0 else probe.exchange(message)
-        after = node.reset_counts
-        if reason is None:
-            assert after == before
+        if k == 0:
+            # connect() may resend it: repeated stamps that are not part of the sequence
+            torques, _ = probe.connect(message)
         else:
-            assert after[reason] == before[reason] + 1
+            before = node.reset_counts
+            torques, _ = probe.exchange(message)
+            after = node.reset_counts
+            if reason is None:
+                assert after == before
+            else:
+                assert after[reason] == before[reason] + 1
         if against is None:
             qdd = np.zeros(6)
         else:

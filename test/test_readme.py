@@ -59,17 +59,27 @@ def test_compute_torques_example_prints_what_the_readme_shows():
 
 
 @pytest.mark.parametrize('option', NODE_OPTIONS, ids=lambda option: option.name)
-def test_every_node_parameter_is_documented(option):
-    assert re.search(rf'^\| `{option.name}` \|', README, flags=re.M), option.name
+def test_every_node_parameter_is_documented_with_its_type_and_default(option):
+    row = re.search(rf'^\| `{option.name}` \| (\w+) \| `([^`]*)` \|', README, flags=re.M)
+    assert row, f'{option.name} has no row in the parameter table'
+    kind, default = row.groups()
+    expected_kind = {bool: 'bool', float: 'double', str: 'string'}[type(option.default)]
+    assert kind == expected_kind
+    if isinstance(option.default, bool):
+        assert default == str(option.default).lower()
+    elif isinstance(option.default, float):
+        assert float(default) == option.default
+    else:
+        assert default.strip("'") == option.default
 
 
-@pytest.mark.parametrize('key', JOINT_KEYS + ('joints', 'gravity'))
-def test_every_model_key_is_documented(key):
-    assert f'`{key}`' in README or f'`<joint>.{key}`' in README
+@pytest.mark.parametrize('key', [f'<joint>.{key}' for key in JOINT_KEYS] + ['joints', 'gravity'])
+def test_every_model_key_has_a_row_in_the_file_format_table(key):
+    assert re.search(rf'^\| `{re.escape(key)}` \|', README, flags=re.M), key
 
 
-def test_inertia_keys_are_documented():
-    assert '`<joint>.inertia.{' + ','.join(INERTIA_KEYS) + '}`' in README
+def test_inertia_keys_have_a_row_in_the_file_format_table():
+    assert '\n| `<joint>.inertia.{' + ','.join(INERTIA_KEYS) + '}` |' in README
 
 
 def test_urdf_to_params_example_prints_what_the_readme_shows():

@@ -36,7 +36,8 @@ SCRIPT = Path(sys.executable).parent / 'urdf_to_params'
 UR5 = Path(importlib.metadata.distribution('example-robot-data').locate_file(
     'cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'))
 # The tool never starts rclpy, but the rcl check below does: keep DDS on this machine.
-ENVIRONMENT = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', ROS_DOMAIN_ID='26')
+# conftest.py has set ROS_DOMAIN_ID (make test's, or a default of its own)
+ENVIRONMENT = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
 
 
 def run(*arguments, stdin=None):
