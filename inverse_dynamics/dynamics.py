@@ -471,7 +471,9 @@ def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool 
 
 def mass_matrix(model: RobotModel, q) -> np.ndarray:
     """
-    Return the joint-space inertia matrix M(q), symmetric positive definite.
+    Return the joint-space inertia matrix M(q), symmetric and positive (semi-)definite.
+
+    It is positive definite unless massless links leave a joint without inertia.
 
     :param model: the robot.
     :param q: joint positions [rad | m].

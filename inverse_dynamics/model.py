@@ -65,7 +65,7 @@ class ConfigError(ValueError):
     """A robot configuration that cannot be used; the message names the source and parameter."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Joint:
     """One joint and the link it carries; arrays are read-only float64."""
 
@@ -85,7 +85,7 @@ class Joint:
         return self.joint_type == 'prismatic'
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RobotModel:
     """A validated serial chain, built by :func:`model_from_parameters` or :func:`load_model`."""
 
@@ -247,7 +247,8 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
         raise reader.error('joints', f'must be a list of joint names, got {names!r}')
     if not names:
         raise reader.error('joints', 'must list at least one joint, got []')
-    reserved = {'joints', 'gravity'} | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
+    reserved = ({'joints', 'gravity'} | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
+                | {prefix.rstrip('.') for prefix in ROS_PARAMETER_PREFIXES})
     for name in names:
         if not isinstance(name, str) or not _NAME_PATTERN.match(name):
             raise reader.error(

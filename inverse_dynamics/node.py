@@ -253,7 +253,7 @@ class Differentiator:
         :param max_gap: largest stamp step [s] to differentiate across; 0 means no limit.
         """
         self._time_constant = 1.0 / (2.0 * math.pi * cutoff_hz) if cutoff_hz > 0.0 else 0.0
-        self._max_gap_ns = int(max_gap * 1e9) if max_gap > 0.0 else None
+        self._max_gap_ns = max_gap * 1e9 if max_gap > 0.0 else None  # float: any size
 
     def step(self, stamp_ns: int) -> Optional[str]:
         """
@@ -321,7 +321,8 @@ class _Pipeline:
         self.joint_names = model.joint_names
         self.velocity_source = options['velocity_source']
         self.differentiate_acceleration = (options['acceleration_source'] == 'differentiate'
-                                           and options['include_inertia'])
+                                           and options['include_inertia']
+                                           and self.velocity_source != 'zero')
         # Only differentiation needs the header stamps; otherwise they are just copied.
         self.differentiating = (self.velocity_source == 'differentiate'
                                 or self.differentiate_acceleration)
@@ -409,6 +410,8 @@ class _Pipeline:
         if source == 'differentiate':
             np.copyto(qd, differentiator.velocity(q))
             velocity_valid = differentiator.velocity_ready
+            if not np.isfinite(qd).all():  # finite positions can still differ by > 1e308
+                return 'non_finite', f'non-finite differentiated velocity: {qd.tolist()}'
         if self.differentiate_acceleration:
             qdd = differentiator.acceleration(qd, velocity_valid)
         else:
@@ -596,7 +599,7 @@ class InverseDynamicsNode(Node):
 
     def _gravity(self, value):
         try:
-            gravity = [float(item) for item in value]
+            gravity = [] if isinstance(value, (str, bytes)) else [float(item) for item in value]
         except (TypeError, ValueError):
             gravity = []
         if len(gravity) != 3 or not all(math.isfinite(item) for item in gravity):
@@ -605,7 +608,7 @@ class InverseDynamicsNode(Node):
         return tuple(gravity)
 
     def _install(self, configuration: _Configuration):
-        """Make ``configuration`` the one the next message uses (one attribute assignment)."""
+        """Make ``configuration`` the one the next message uses (callbacks run one at a time)."""
         old = getattr(self, '_configuration', None)
         options = configuration.options
         model = configuration.model
@@ -657,6 +660,9 @@ class InverseDynamicsNode(Node):
             configuration = self._configure(values)
         except ValueError as error:  # ConfigError, or an option's ValueError
             return SetParametersResult(successful=False, reason=str(error))
+        except Exception as error:  # a value nobody foresaw must not take the node down
+            return SetParametersResult(successful=False,
+                                       reason=f'{type(error).__name__}: {error}')
         self._pending = (parameters, configuration)
         return SetParametersResult(successful=True)
 

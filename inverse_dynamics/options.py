@@ -35,6 +35,9 @@ class NodeOption:
     description: str
     choices: Tuple[str, ...] = ()
     minimum: Optional[float] = None
+    maximum: Optional[float] = None
+    # 0 means "off"; any other value must be at least this (a timer period, say)
+    smallest_nonzero: Optional[float] = None
     read_only: bool = False
 
     def check(self, value):
@@ -57,6 +60,11 @@ class NodeOption:
                 raise ValueError(f'{self.name}: must be finite, got {value!r}')
             if self.minimum is not None and value < self.minimum:
                 raise ValueError(f'{self.name}: must be >= {self.minimum}, got {value!r}')
+            if self.maximum is not None and value > self.maximum:
+                raise ValueError(f'{self.name}: must be <= {self.maximum}, got {value!r}')
+            if self.smallest_nonzero is not None and 0.0 < value < self.smallest_nonzero:
+                raise ValueError(f'{self.name}: must be 0 (off) or >= {self.smallest_nonzero}, '
+                                 f'got {value!r}')
             return value
         if not isinstance(value, str):
             raise ValueError(f'{self.name}: must be a string, got {value!r}')
@@ -88,7 +96,7 @@ NODE_OPTIONS = (
     NodeOption(
         'acceleration_source', 'differentiate',
         'Joint accelerations: "differentiate" (finite difference of successive velocities over '
-        'the header stamps, zero until two samples exist) or "zero" (tau = C qd + g).',
+        'the header stamps, zero until two velocities exist) or "zero" (tau = C qd + g).',
         choices=('differentiate', 'zero')),
     NodeOption(
         'acceleration_filter_hz', 0.0,
@@ -109,8 +117,9 @@ NODE_OPTIONS = (
         'include_gravity', True, 'Add the gravity term g(q) to the published efforts.'),
     NodeOption(
         'diagnostics_period', 1.0,
-        'Period [s] of the DiagnosticArray published on /diagnostics; 0 disables it.',
-        minimum=0.0),
+        'Period [s] of the DiagnosticArray published on /diagnostics, 0.01 to 3600; 0 '
+        'disables it.',
+        minimum=0.0, maximum=3600.0, smallest_nonzero=0.01),
 )
 
 NODE_OPTION_NAMES = frozenset(option.name for option in NODE_OPTIONS)

@@ -444,6 +444,8 @@ def _floats(values) -> List[float]:
 
 def _check_gravity(gravity, source: str) -> List[float]:
     try:
+        if isinstance(gravity, (str, bytes)):
+            raise TypeError('a string is not a vector')
         values = [float(value) for value in gravity]
     except (TypeError, ValueError):
         raise ConfigError(f'{source}: gravity: expected 3 numbers, got {gravity!r}') from None
@@ -452,19 +454,25 @@ def _check_gravity(gravity, source: str) -> List[float]:
     return values
 
 
-def _locked_position(tree: _Tree, joint: _UrdfJoint, chain_names, seen=()) -> float:
+def _locked_position(tree: _Tree, joint: _UrdfJoint, chain_names) -> float:
     """Return where a movable joint off the chain is locked: 0, or a mimic joint's position."""
-    if joint.mimic is None:
-        return 0.0
-    leader_name, multiplier, offset = joint.mimic
-    where = f'joint {joint.name!r}'
-    if leader_name in chain_names:
-        raise tree.parser.error(where, f'mimics chain joint {leader_name!r}: a locked joint '
-                                       'cannot follow a moving one')
-    if leader_name in seen:
-        raise tree.parser.error(where, 'mimic joints follow each other in a loop')
-    leader = tree.joints[leader_name]
-    return multiplier * _locked_position(tree, leader, chain_names, seen + (joint.name,)) + offset
+    steps = []  # (multiplier, offset) of each mimic link, from this joint up to its leaders
+    seen = set()
+    while joint.mimic is not None:  # a loop, not recursion: mimic chains can be long
+        leader_name, multiplier, offset = joint.mimic
+        where = f'joint {joint.name!r}'
+        if leader_name in chain_names:
+            raise tree.parser.error(where, f'mimics chain joint {leader_name!r}: a locked joint '
+                                           'cannot follow a moving one')
+        seen.add(joint.name)
+        if leader_name in seen:
+            raise tree.parser.error(where, 'mimic joints follow each other in a loop')
+        steps.append((multiplier, offset))
+        joint = tree.joints[leader_name]
+    position = 0.0
+    for multiplier, offset in reversed(steps):
+        position = multiplier * position + offset
+    return position
 
 
 @dataclass

@@ -60,9 +60,20 @@ def _scalar_text(value) -> str:
             raise ValueError(f'not a finite number: {value!r}')
         return _float_text(value)
     text = str(value)
-    if _PLAIN.match(text) and yaml.safe_load(text) == text:
+    if _PLAIN.match(text) and yaml.safe_load(text) == text and not _rcl_reads_as_non_string(text):
         return text
     return json.dumps(text)  # a double-quoted YAML scalar
+
+
+def _rcl_reads_as_non_string(text: str) -> bool:
+    """Return whether rcl's parameter parser would read this plain scalar as a bool or number."""
+    if text.lower() in ('y', 'n', 'yes', 'no', 'on', 'off', 'true', 'false'):
+        return True
+    try:
+        float(text.replace('.inf', 'inf').replace('.nan', 'nan'))
+    except ValueError:
+        return False
+    return True
 
 
 def _is_flat(value) -> bool:

@@ -70,6 +70,8 @@ MALFORMED = [
     ('bad joint name', _changed('joints', ['shoulder', 'slide', 'wrist-1']),
      'joint names must be letters, digits and underscores'),
     ('reserved name', _changed('joints', ['gravity']), "'gravity' is a reserved parameter"),
+    ('name of the QoS overrides', _changed('joints', ['qos_overrides']),
+     "'qos_overrides' is a reserved parameter"),
     ('listed joint without data', _changed('joints', ['shoulder', 'slide', 'elbow']),
      'elbow.type: missing (required)'),
     ('unknown top-level key', _changed('gravty', [0.0, 0.0, -9.81]),

@@ -256,7 +256,20 @@ REJECTED = {
     'negative filter': ('acceleration_filter_hz', -3.0, 'acceleration_filter_hz: must be >='),
     'read-only model source': ('model_source', 'robot_description', 'read-only'),
     'read-only joint list': ('joints', list(reversed(JOINTS)), 'read-only'),
+    'huge diagnostics period': ('diagnostics_period', 1e300, 'diagnostics_period: must be <='),
+    'tiny diagnostics period': ('diagnostics_period', 1e-12,
+                                'diagnostics_period: must be 0 (off) or >= 0.01'),
 }
+
+
+def test_huge_stamp_gap_is_accepted_and_the_node_keeps_answering(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(SEED)
+    probe.connect(joint_state(stamp_ns=5_000_000_000))
+    assert node.set_parameters([Parameter('max_stamp_gap', value=1e300)])[0].successful
+    answer = probe.exchange(joint_state(stamp_ns=5_000_000_000 + 10 ** 15))
+    assert_answer(answer, inverse_dynamics(SEED_MODEL, Q, QD, np.zeros(6)))
 
 
 @pytest.mark.parametrize('case', REJECTED)
@@ -405,3 +418,22 @@ def test_example_controller_configuration_matches_the_seed_robot():
     assert controller['interface_name'] == 'effort'
     # Float64MultiArray has no names: the controller's joint order must be the model's.
     assert tuple(controller['joints']) == JOINTS
+
+
+def test_non_finite_differentiated_velocity_is_dropped_even_without_coriolis(make_node):
+    # Finite positions 1e308 apart differentiate to an infinite velocity, which is published
+    # in joint_torques.velocity even when C qd is switched off: it must be dropped instead.
+    node, probe = make_node(seed_parameters(velocity_source='differentiate',
+                                            include_coriolis=False))
+    huge = Q.copy()
+    huge[0] = 1e308
+    probe.connect(joint_state(q=huge, qd=None, stamp_ns=7_000_000_000))
+    before = node.drop_counts['non_finite']
+    torques, commands = probe.counts()
+    huge[0] = -1e308
+    probe.publisher.publish(joint_state(q=huge, qd=None, stamp_ns=7_001_000_000))
+    assert wait_for(lambda: node.drop_counts['non_finite'] == before + 1)
+    assert probe.counts() == (torques, commands)
+    answer = probe.exchange(joint_state(q=Q, qd=None, stamp_ns=9_000_000_000))
+    assert np.all(np.isfinite(answer[0].velocity))
+    assert np.all(np.isfinite(answer[0].effort))

@@ -204,7 +204,7 @@ def test_latched_description_reaches_a_late_node(ros):
         probe.destroy(ros)
 
 
-@pytest.mark.parametrize('gravity', [[0.0, 0.0], [0.0, float('nan'), 0.0]])
+@pytest.mark.parametrize('gravity', [[0.0, 0.0], [0.0, float('nan'), 0.0], '123'])
 def test_bad_gravity_is_rejected(make_node, gravity):
     from rclpy.parameter import Parameter
 

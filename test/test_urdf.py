@@ -24,6 +24,7 @@ joint's offset). Its M (crba, upper triangle), C (computeCoriolisMatrix), g
 import importlib.metadata
 import math
 from pathlib import Path
+import re
 import subprocess
 import sys
 
@@ -459,3 +460,19 @@ def test_model_validation_errors_name_the_source():
     xml = robot(link('base', None), link('a'), joint('gravity', 'base', 'a'))
     with pytest.raises(ConfigError, match=r"^robot\.urdf: joints: 'gravity' is a reserved"):
         model_from_urdf(xml, source='robot.urdf')
+
+
+def test_a_long_mimic_chain_past_the_tip_is_locked_without_recursion():
+    # 2000 fingers past the tip, each mimicking the one before with offset 0.001: the last is
+    # locked at 1.999 (a recursive lookup would exceed Python's recursion limit here).
+    count = 2000
+    elements = list(ARM) + [link('f0'), joint('g0', 'b', 'f0')]
+    for index in range(1, count):
+        elements += [link(f'f{index}'),
+                     joint(f'g{index}', 'b', f'f{index}',
+                           body=f'<axis xyz="0 0 1"/><mimic joint="g{index - 1}" '
+                                'multiplier="1" offset="0.001"/>')]
+    _, notes = parameters_from_urdf(robot(*elements), tip_link='b', source='robot.urdf')
+    found = re.search(rf'g{count - 1} \(revolute, mimics g{count - 2}, at ([0-9.]+)\)',
+                      '\n'.join(notes))
+    assert found and float(found.group(1)) == pytest.approx(1.999, abs=1e-9)

@@ -216,3 +216,16 @@ def test_rcl_reads_the_file_with_the_intended_types(tmp_path):
     parameters = {name: value for name, (_, value) in typed.items()}
     expected = model_from_urdf((FIXTURES / 'gripper.urdf').read_text(), tip_link='hand')
     assert_same_torques(model_from_parameters(parameters, 'rcl'), expected)
+
+
+def test_joint_names_that_rcl_reads_as_bools_or_numbers_stay_strings(tmp_path):
+    # joints named "y" (a bool to rcl) and "inf" (a double): quoted, so rcl keeps them strings
+    output = tmp_path / 'yes_no.yaml'
+    assert run(FIXTURES / 'yes_no_names.urdf', '-o', output).returncode == 0
+    assert 'joints: ["y", "inf"]' in output.read_text()
+    result = subprocess.run([sys.executable, '-c', RCL_CHECK, str(output)], capture_output=True,
+                            text=True, env=ENVIRONMENT, timeout=120)
+    assert result.returncode == 0, result.stderr
+    typed = json.loads(result.stdout)
+    assert typed['joints'] == ['STRING_ARRAY', ['y', 'inf']]
+    assert typed['y.mass'] == ['DOUBLE', 1.0]
