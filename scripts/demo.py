@@ -22,6 +22,7 @@ each joint_torques message as ``ros2 topic echo`` would, then a summary comparin
 t = 0 with the document's printed tau, and stops the node with SIGINT. ``make demo`` runs it.
 """
 
+import argparse
 import math
 import os
 from pathlib import Path
@@ -31,7 +32,6 @@ import sys
 import time
 
 import rclpy
-from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,10 +46,13 @@ PERIOD = 0.05
 STEPS = range(-5, 6)
 
 
-def _node_command():
+def _node_command(namespace):
     script = Path(sys.executable).with_name('inverse_dynamics_node')
     program = [str(script)] if script.exists() else [sys.executable, '-m', 'inverse_dynamics.node']
-    return program + ['--ros-args', '--params-file', str(CONFIG)]
+    remaps = []
+    for topic in ('joint_states', 'joint_torques', 'effort_commands'):
+        remaps += ['-r', f'{topic}:={namespace.rstrip("/")}/{topic}'] if namespace else []
+    return program + ['--ros-args', '--params-file', str(CONFIG)] + remaps
 
 
 def _state(t):
@@ -57,6 +60,15 @@ def _state(t):
     q = [q0 + v0 * t + 0.5 * a0 * t * t for q0, v0, a0 in zip(SEED_Q, SEED_QD, SEED_QDD)]
     qd = [v0 + a0 * t for v0, a0 in zip(SEED_QD, SEED_QDD)]
     return q, qd
+
+
+def _message(state, stamp_ns):
+    """Return the JointState of (q, qd) stamped stamp_ns [ns]."""
+    message = JointState()
+    message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10 ** 9)
+    message.name = JOINTS
+    message.position, message.velocity = state
+    return message
 
 
 def _wait_for(node, condition, timeout):
@@ -77,8 +89,12 @@ def _echo(message):
     print('---')
 
 
-def main():
+def main(argv=None):
     """Run the demo; return the exit code."""
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument('--namespace', default='',
+                        help='namespace for the topics of the demo and its node (default: none)')
+    namespace = parser.parse_args(argv).namespace
     # DDS discovery stays on this machine unless the caller chose otherwise; rcl reads these
     # when the context is initialised, and the node process inherits them.
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -86,22 +102,25 @@ def main():
     print(f'Starting inverse_dynamics_node with {CONFIG.relative_to(ROOT)} '
           f'(ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, discovery '
           f'{os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}) ...', flush=True)
-    node_process = subprocess.Popen(_node_command(), stdout=subprocess.PIPE,
+    node_process = subprocess.Popen(_node_command(namespace), stdout=subprocess.PIPE,
                                     stderr=subprocess.STDOUT, text=True)
-    rclpy.init()
-    node = rclpy.create_node('inverse_dynamics_demo')
-    received = {}
-
-    def on_torques(message):
-        received.setdefault((message.header.stamp.sec, message.header.stamp.nanosec), message)
-
-    subscription = node.create_subscription(JointState, 'joint_torques', on_torques,
-                                            qos_profile_sensor_data)
-    publisher = node.create_publisher(JointState, 'joint_states', 10)
+    code, output = 1, ''
     try:
-        code = _drive(node, publisher, subscription, received)
+        rclpy.init()
+        node = rclpy.create_node('inverse_dynamics_demo', namespace=namespace or None)
+        received = {}
+
+        def on_torques(message):
+            received.setdefault((message.header.stamp.sec, message.header.stamp.nanosec),
+                                message)
+
+        subscription = node.create_subscription(JointState, 'joint_torques', on_torques, 10)
+        publisher = node.create_publisher(JointState, 'joint_states', 10)
+        try:
+            code = _drive(node, publisher, subscription, received)
+        finally:
+            node.destroy_node()
     finally:
-        node.destroy_node()
         rclpy.try_shutdown()
         node_process.send_signal(signal.SIGINT)
         try:
@@ -121,24 +140,27 @@ def _drive(node, publisher, subscription, received):
                      and subscription.get_publisher_count() > 0, 60.0):
         print('The node did not come up within 60 s.', file=sys.stderr)
         return 1
-    # Discovery matches each side on its own schedule: give the node's side a moment.
-    _wait_for(node, lambda: False, 1.0)
-    print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
-          'on /joint_states: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the seed '
-          'state at t = 0.\nThe node differentiates the velocities to get accelerations '
-          '(zero for the first message, which has no predecessor).\n', flush=True)
+    # Discovery matches each side on its own schedule: resend a first message until the node
+    # answers it. It is stamped 1 s before the trajectory, so differentiation restarts there.
     base = node.get_clock().now().nanoseconds
+    hello = _message(_state(STEPS[0] * PERIOD), base - 10 ** 9)
+    stamp = divmod(base - 10 ** 9, 10 ** 9)
+    deadline = time.monotonic() + 60.0
+    while stamp not in received and time.monotonic() < deadline:
+        publisher.publish(hello)
+        _wait_for(node, lambda: stamp in received, 0.2)
+    if stamp not in received:
+        print('The node did not answer within 60 s.', file=sys.stderr)
+        return 1
+    print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
+          f'on {publisher.topic_name}: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the '
+          'seed state at t = 0.\nThe node differentiates the velocities to get accelerations '
+          '(zero for the first message, which has no predecessor).\n', flush=True)
     sent = []
     for step in STEPS:
         t = step * PERIOD
-        q, qd = _state(t)
-        message = JointState()
         stamp_ns = base + round((step - STEPS[0]) * PERIOD * 1e9)
-        message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, 10 ** 9)
-        message.name = JOINTS
-        message.position = q
-        message.velocity = qd
-        publisher.publish(message)
+        publisher.publish(_message(_state(t), stamp_ns))
         sent.append((step, divmod(stamp_ns, 10 ** 9)))
         _wait_for(node, lambda: divmod(stamp_ns, 10 ** 9) in received, 2.0)
         if divmod(stamp_ns, 10 ** 9) in received:

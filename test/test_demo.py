@@ -14,20 +14,32 @@
 
 """`make demo`'s script end to end: node subprocess, DDS, echo, summary, clean stop."""
 
+import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
+
+from conftest import unique_namespace
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_demo_reproduces_the_seed_tau_and_stops_the_node_cleanly():
     # conftest.py has put ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_DOMAIN_ID in the
-    # environment that the demo and its node inherit.
-    result = subprocess.run([sys.executable, str(ROOT / 'scripts' / 'demo.py')],
-                            capture_output=True, text=True, timeout=180)
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert 'Summary: 11/11 torque messages received.' in result.stdout
-    assert 'tau = [7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010]' in result.stdout
-    assert result.stdout.count('name: [joint1, joint2, joint3, joint4, joint5, joint6]') == 11
-    assert 'Stopped the node (exit code 0).' in result.stdout
+    # environment that the demo and its node inherit; a namespace of its own keeps other runs
+    # on the same domain off its topics.
+    process = subprocess.Popen(
+        [sys.executable, str(ROOT / 'scripts' / 'demo.py'), '--namespace', unique_namespace()],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        stdout, stderr = process.communicate(timeout=180)
+    finally:
+        if process.poll() is None:  # the demo hung: stop it and its node (one session)
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+    assert process.returncode == 0, stdout + stderr
+    assert 'Summary: 11/11 torque messages received.' in stdout
+    assert 'tau = [7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010]' in stdout
+    assert stdout.count('name: [joint1, joint2, joint3, joint4, joint5, joint6]') == 11
+    assert 'Stopped the node (exit code 0).' in stdout
