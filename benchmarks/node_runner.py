@@ -25,7 +25,7 @@ Run: ``python benchmarks/node_runner.py --executor events_once --ros-args --para
 import argparse
 import sys
 
-from inverse_dynamics.node import InverseDynamicsNode
+from inverse_dynamics.node import _parameter_files, InverseDynamicsNode
 import rclpy
 from spinning import EXECUTOR_KINDS
 from spinning import make_executor
@@ -44,7 +44,8 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--executor', choices=EXECUTOR_KINDS, default='single')
     options = parser.parse_args(rclpy.utilities.remove_ros_args(args)[1:])
-    node = InverseDynamicsNode()
+    # as the shipped main() does: a --params-file that matches nothing is an error
+    node = InverseDynamicsNode(parameter_files=_parameter_files(args))
     executor = make_executor(options.executor, node.context)
     executor.add_node(node)
     try:

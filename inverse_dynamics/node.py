@@ -466,6 +466,7 @@ class InverseDynamicsNode(Node):
         self._drops = dict.fromkeys(DROP_REASONS, 0)
         self._resets = dict.fromkeys(RESET_REASONS, 0)
         self._saturations: Dict[str, int] = {}
+        self._log_after: Dict[str, float] = {}  # warning key -> monotonic time it may log again
         self._received = 0
         self._published = 0
         self._period = {'start': time.monotonic(), 'received': 0, 'published': 0,
@@ -729,22 +730,33 @@ class InverseDynamicsNode(Node):
         if elapsed > period['compute_max_ns']:
             period['compute_max_ns'] = elapsed
 
+    def _due(self, key: str) -> bool:
+        """Return whether the warning ``key`` may be logged now (once per WARNING_PERIOD)."""
+        # Throttled here, before the message is formatted: a flood of bad or saturated
+        # messages at 1 kHz must not pay for text that is then thrown away.
+        now = time.monotonic()
+        if now < self._log_after.get(key, 0.0):
+            return False
+        self._log_after[key] = now + WARNING_PERIOD
+        return True
+
     def _drop(self, reason: str, detail: str):
         self._drops[reason] += 1
         self._period['dropped'] += 1
-        counts = ', '.join(f'{name} {count}' for name, count in self._drops.items() if count)
-        log = self._logger.error if reason == 'internal_error' else self._logger.warning
-        log(f'dropped a joint_states message ({reason}): {detail}; dropped so far: {counts}',
-            throttle_duration_sec=WARNING_PERIOD)
+        if self._due(reason):
+            counts = ', '.join(f'{name} {count}' for name, count in self._drops.items() if count)
+            log = self._logger.error if reason == 'internal_error' else self._logger.warning
+            log(f'dropped a joint_states message ({reason}): {detail}; dropped so far: {counts}')
 
     def _saturate(self, pipeline: _Pipeline):
         self._period['saturated'] += 1
         joints = [pipeline.joint_names[i] for i in np.flatnonzero(pipeline.saturated)]
         for name in joints:
             self._saturations[name] = self._saturations.get(name, 0) + 1
-        self._logger.warning(
-            f'efforts saturated at the effort limits: {", ".join(joints)}; saturations so far: '
-            f'{self._saturations}', throttle_duration_sec=WARNING_PERIOD)
+        if self._due('saturated'):
+            self._logger.warning(
+                f'efforts saturated at the effort limits: {", ".join(joints)}; saturations so '
+                f'far: {self._saturations}')
 
     # Diagnostics ------------------------------------------------------------------------------
 
