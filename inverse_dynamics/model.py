@@ -48,7 +48,10 @@ REQUIRED_JOINT_KEYS = ('type', 'axis', 'mass')
 # Parameters that every ROS 2 node has or that rclpy adds; they are not part of the model.
 ROS_PARAMETER_NAMES = frozenset({'use_sim_time', 'start_type_description_service'})
 ROS_PARAMETER_PREFIXES = ('qos_overrides.',)
-_NAME_PATTERN = re.compile(r'[A-Za-z][A-Za-z0-9_]*\Z')
+JOINT_NAME_PATTERN = re.compile(r'[A-Za-z][A-Za-z0-9_]*\Z')  # usable as a ROS parameter name
+# Largest negative eigenvalue, relative to max(1, |largest entry|), that an inertia tensor may
+# have: round-off below it is not a physical error.
+PSD_TOLERANCE = 1e-12
 
 # Column layout of RobotModel.packed, one row per joint, read by inverse_dynamics.dynamics.
 PACK_ROTATION = slice(0, 9)      # origin rotation, row-major 3x3
@@ -250,7 +253,7 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
     reserved = ({'joints', 'gravity'} | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
                 | {prefix.rstrip('.') for prefix in ROS_PARAMETER_PREFIXES})
     for name in names:
-        if not isinstance(name, str) or not _NAME_PATTERN.match(name):
+        if not isinstance(name, str) or not JOINT_NAME_PATTERN.match(name):
             raise reader.error(
                 'joints', f'joint names must be letters, digits and underscores, starting with '
                 f'a letter (they are ROS parameter names), got {name!r}')
@@ -293,7 +296,7 @@ def _read_joint(reader: _Reader, name: str) -> Joint:
     inertia = inertia_matrix(*(reader.get_number(f'{name}.inertia.{key}', 0.0)
                                for key in INERTIA_KEYS))
     scale = max(1.0, float(np.abs(inertia).max()))
-    if np.linalg.eigvalsh(inertia).min() < -1e-12 * scale:
+    if np.linalg.eigvalsh(inertia).min() < -PSD_TOLERANCE * scale:
         raise reader.error(
             f'{name}.inertia', f'must be positive semi-definite, got eigenvalues '
             f'{np.linalg.eigvalsh(inertia).round(12).tolist()}')

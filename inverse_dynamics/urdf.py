@@ -45,22 +45,17 @@ other elements (``transmission``, ``gazebo``, ``ros2_control``) are not read.
 
 from dataclasses import dataclass, field
 import math
-import re
 from typing import Dict, List, Optional, Tuple
 from xml.etree import ElementTree
 
 from inverse_dynamics.model import (
-    ConfigError, flatten_parameters, INERTIA_KEYS, inertia_matrix, model_from_parameters,
-    RobotModel, rpy_to_matrix)
+    ConfigError, DEFAULT_GRAVITY, flatten_parameters, INERTIA_KEYS, inertia_matrix,
+    JOINT_NAME_PATTERN, model_from_parameters, PSD_TOLERANCE, RobotModel, rpy_to_matrix)
 import numpy as np
 
-DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 MOVABLE_TYPES = ('revolute', 'continuous', 'prismatic')
 URDF_JOINT_TYPES = MOVABLE_TYPES + ('fixed', 'floating', 'planar')
 _XACRO_NAMESPACE = '{http://www.ros.org/wiki/xacro}'
-_NAME_PATTERN = re.compile(r'[A-Za-z][A-Za-z0-9_]*\Z')
-# Same tolerance as the model validator: round-off below it is not a physical error.
-_PSD_TOLERANCE = 1e-12
 
 
 def matrix_to_rpy(rotation) -> np.ndarray:
@@ -237,7 +232,7 @@ class _Parser:
             entries.append(self.number(inertia_element.get(key), where, f'inertial inertia {key}'))
         inertia = inertia_matrix(*entries)
         eigenvalues = np.linalg.eigvalsh(inertia)
-        if eigenvalues.min() < -_PSD_TOLERANCE * max(1.0, float(np.abs(inertia).max())):
+        if eigenvalues.min() < -PSD_TOLERANCE * max(1.0, float(np.abs(inertia).max())):
             raise self.error(where, f'inertial inertia: must be positive semi-definite, got '
                                     f'eigenvalues {eigenvalues.tolist()}')
         origin = self.origin(inertial, f'{where}: inertial')
@@ -569,7 +564,7 @@ def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
             raise tree.parser.error(where, f'mimics joint {joint.mimic[0]!r}: a mimic joint '
                                            'cannot be in the chain (each model joint is '
                                            'independent); end the chain before it')
-        if not _NAME_PATTERN.match(joint.name):
+        if not JOINT_NAME_PATTERN.match(joint.name):
             raise tree.parser.error(where, 'a chain joint name must be letters, digits and '
                                            'underscores, starting with a letter (it becomes a '
                                            'ROS parameter name)')

@@ -34,8 +34,9 @@ import sys
 import textwrap
 
 from inverse_dynamics.model import (
-    ConfigError, flatten_parameters, model_from_parameters, model_warnings, NODE_NAME)
-from inverse_dynamics.urdf import DEFAULT_GRAVITY, parameters_from_urdf
+    ConfigError, DEFAULT_GRAVITY, flatten_parameters, model_from_parameters, model_warnings,
+    NODE_NAME)
+from inverse_dynamics.urdf import parameters_from_urdf
 import yaml
 
 PROGRAM = 'urdf_to_params'
