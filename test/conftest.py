@@ -24,6 +24,9 @@ and a counter), so parallel test runs on one domain never see each other's topic
 import faulthandler
 import itertools
 import os
+from pathlib import Path
+import shutil
+import sys
 import threading
 import time
 
@@ -41,6 +44,13 @@ _namespaces = itertools.count()
 
 def pytest_configure(config):
     config.addinivalue_line('markers', 'dds: talks over DDS (runs under the watchdog)')
+
+
+def console_script(name: str) -> str:
+    """Return the installed console script ``name``: next to this interpreter, or on PATH."""
+    found = shutil.which(name, path=str(Path(sys.executable).parent)) or shutil.which(name)
+    assert found, f'{name} is not installed'
+    return found
 
 
 def unique_namespace() -> str:

@@ -16,12 +16,11 @@
 
 import json
 import math
-import os
 from pathlib import Path
-import shutil
 import subprocess
 import sys
 
+from conftest import console_script
 import numpy as np
 import pytest
 
@@ -34,14 +33,9 @@ VELOCITY = '--velocity=0.2,0.3,0,0,0,0'
 ACCELERATION = '--acceleration=0.10,0.15,0.10,0.07,0.06,0.12'
 
 
-def _executable():
-    found = shutil.which('compute_torques', path=os.path.dirname(sys.executable))
-    assert found, 'compute_torques is not installed next to the test interpreter'
-    return found
-
-
 def run(*args):
-    return subprocess.run([_executable(), *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([console_script('compute_torques'), *args], capture_output=True,
+                          text=True, timeout=120)
 
 
 def test_json_output_at_the_seed_state_gives_the_seed_numbers():

@@ -302,7 +302,6 @@ def test_term_switches(make_node):
 
     node, probe = make_node(SEED)
     probe.connect(joint_state(stamp_ns=4_000_000_000))
-    mass, coriolis = mass_and_coriolis(SEED_MODEL, Q, QD)
     qd2 = QD + np.array([0.01, 0.02, 0.03, -0.01, 0.02, 0.05])
     qdd = (qd2 - QD) / 0.001
     stamp = 5_000_000_000
@@ -326,7 +325,6 @@ def test_term_switches(make_node):
             np.testing.assert_allclose(
                 answer[0].effort, mass2 @ qdd + coriolis2 @ qd2 + gravity_vector(SEED_MODEL, Q),
                 rtol=0, atol=1e-9)
-    assert mass.shape == coriolis.shape == (6, 6)
 
 
 def test_effort_limits_saturate_and_count(make_node):
@@ -354,6 +352,8 @@ def test_effort_limits_saturate_and_count(make_node):
 
 
 def test_diagnostics_report_rates_times_drops_and_modes(make_node):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
     node, probe = make_node(seed_parameters(diagnostics_period=0.1))
     probe.connect(joint_state())
     bad = joint_state()
@@ -381,7 +381,21 @@ def test_diagnostics_report_rates_times_drops_and_modes(make_node):
     assert values['velocity_source'] == 'message'
     assert values['acceleration_source'] == 'differentiate'
     assert values['include_gravity'] == 'True'
-    assert float(values['compute_time_max_us']) >= 0.0
+
+    def statuses():
+        with probe.lock:
+            return [status for array in probe.diagnostics for status in array.status
+                    if status.name == name]
+
+    # The period with the drop is a warning; a period that published has real compute times.
+    assert wait_for(lambda: any(status.level == DiagnosticStatus.WARN and 'dropped' in
+                                status.message for status in statuses()))
+    busy = [{item.key: float(item.value) for item in status.values
+             if item.key.startswith(('output_rate', 'compute_time'))} for status in statuses()]
+    busy = [values for values in busy if values['output_rate_hz'] > 0]
+    assert busy
+    for values in busy:
+        assert values['compute_time_max_us'] >= values['compute_time_mean_us'] > 0.0
 
 
 START_ERRORS = {

@@ -16,12 +16,10 @@
 
 import os
 from pathlib import Path
-import shutil
 import signal
 import subprocess
-import sys
 
-from conftest import Probe, unique_namespace
+from conftest import console_script, Probe, unique_namespace
 from inverse_dynamics import inverse_dynamics, load_model
 import numpy as np
 import pytest
@@ -31,13 +29,6 @@ import yaml
 pytestmark = pytest.mark.dds
 CONFIG = Path(__file__).resolve().parents[1] / 'config'
 START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
-
-
-def executable(name: str) -> str:
-    """Return the console script next to this interpreter (a virtual environment), or on PATH."""
-    found = shutil.which(name, path=str(Path(sys.executable).parent)) or shutil.which(name)
-    assert found, f'{name} is not installed'
-    return found
 
 
 class NodeProcess:
@@ -55,7 +46,7 @@ class NodeProcess:
         remaps = []
         for topic in ('joint_states', 'joint_torques', 'effort_commands'):
             remaps += ['-r', f'{topic}:={self.namespace}/{topic}']
-        command = [executable('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
+        command = [console_script('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
         with open(self.stdout_path, 'wb') as stdout, open(self.stderr_path, 'wb') as stderr:
             # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID (conftest).
             self.process = subprocess.Popen(command, stdout=stdout, stderr=stderr,

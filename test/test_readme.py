@@ -20,8 +20,8 @@ from pathlib import Path
 import re
 import shlex
 import subprocess
-import sys
 
+from conftest import console_script
 from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS
 from inverse_dynamics.options import NODE_OPTIONS
 import pytest
@@ -44,8 +44,7 @@ def _command_blocks(program):
 
 
 def _run(words):
-    executable = Path(sys.executable).with_name(words[0])
-    return subprocess.run([str(executable), *words[1:]], cwd=ROOT, capture_output=True,
+    return subprocess.run([console_script(words[0]), *words[1:]], cwd=ROOT, capture_output=True,
                           text=True, timeout=120, env=dict(os.environ))
 
 

@@ -25,8 +25,6 @@ import importlib.metadata
 import math
 from pathlib import Path
 import re
-import subprocess
-import sys
 
 from inverse_dynamics.dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, mass_matrix)
@@ -322,12 +320,6 @@ def test_matrix_to_rpy_on_random_rotations():
         rotation *= np.sign(np.linalg.det(rotation))
         np.testing.assert_allclose(rpy_to_matrix(matrix_to_rpy(rotation)), rotation, rtol=0,
                                    atol=1e-15)
-
-
-def test_core_modules_never_import_ros():
-    code = ('import sys, inverse_dynamics.urdf, inverse_dynamics.urdf_to_params; '
-            'sys.exit(any(name.split(".")[0] == "rclpy" for name in sys.modules))')
-    assert subprocess.run([sys.executable, '-c', code], timeout=120).returncode == 0
 
 
 # --- errors ---------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+from conftest import console_script
 from inverse_dynamics.dynamics import inverse_dynamics
 from inverse_dynamics.model import (
     flatten_parameters, load_model, load_parameters_file, model_from_parameters)
@@ -32,7 +33,7 @@ import pytest
 import yaml
 
 FIXTURES = Path(__file__).parent / 'urdf'
-SCRIPT = Path(sys.executable).parent / 'urdf_to_params'
+SCRIPT = console_script('urdf_to_params')
 UR5 = Path(importlib.metadata.distribution('example-robot-data').locate_file(
     'cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'))
 # The tool never starts rclpy, but the rcl check below does: keep DDS on this machine.
@@ -60,7 +61,7 @@ def assert_same_torques(model, expected):
 
 
 def test_the_console_script_is_installed():
-    assert SCRIPT.is_file(), f'{SCRIPT} missing: is the package installed into this Python?'
+    assert Path(SCRIPT).is_file(), f'{SCRIPT} missing: is the package installed here?'
 
 
 def test_stdout_reloads_with_the_same_torques(tmp_path):
