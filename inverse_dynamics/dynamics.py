@@ -42,7 +42,10 @@ from inverse_dynamics.model import RobotModel
 from numba import njit
 import numpy as np
 
-_JIT = {'cache': True, 'nogil': True}
+# The GIL is kept: these kernels take microseconds, and releasing it on entry handed it to the
+# middleware's threads in the middle of the node's callback (end to end at 1 kHz, median latency
+# 1.15-1.26x a null relay's with nogil, 1.06-1.07x without).
+_JIT = {'cache': True}
 
 
 @njit(inline='always')
@@ -349,7 +352,7 @@ def _mass_and_coriolis(packed, q, qd, mass, coriolis):
                 mass_dot[i, j] + momentum_jacobian[i, j] - momentum_jacobian[j, i])
 
 
-@njit(**_JIT)
+@njit(cache=True, nogil=True)  # long-running: other Python threads may go on meanwhile
 def _rnea_batch(packed, gravity, q, qd, qdd, tau):
     for k in range(q.shape[0]):
         _rnea(packed, gravity, q[k], qd[k], qdd[k], tau[k])
