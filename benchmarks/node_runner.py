@@ -22,14 +22,10 @@ the same command line (``--ros-args --params-file ...``) and spins it with one o
 Run: ``python benchmarks/node_runner.py --executor events_once --ros-args --params-file F``.
 """
 
-import argparse
 import sys
 
 from inverse_dynamics.node import _parameter_files, InverseDynamicsNode
-import rclpy
-from spinning import EXECUTOR_KINDS
-from spinning import make_executor
-from spinning import spin
+from spinning import run_process
 
 
 def main(args=None):
@@ -39,22 +35,10 @@ def main(args=None):
     :param args: command-line arguments, ROS arguments included (default: ``sys.argv``).
     :return: the process exit code.
     """
-    args = sys.argv if args is None else args
-    rclpy.init(args=args)
-    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
-    parser.add_argument('--executor', choices=EXECUTOR_KINDS, default='single')
-    options = parser.parse_args(rclpy.utilities.remove_ros_args(args)[1:])
     # as the shipped main() does: a --params-file that matches nothing is an error
-    node = InverseDynamicsNode(parameter_files=_parameter_files(args))
-    executor = make_executor(options.executor, node.context)
-    executor.add_node(node)
-    try:
-        spin(options.executor, executor, node.context)
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_process(__doc__.strip().splitlines()[0],
+                       lambda arguments: InverseDynamicsNode(
+                           parameter_files=_parameter_files(arguments)), args)
 
 
 if __name__ == '__main__':

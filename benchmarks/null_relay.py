@@ -25,16 +25,12 @@ Run: ``python benchmarks/null_relay.py [--executor single|events|events_once]`` 
 ``ROS_AUTOMATIC_DISCOVERY_RANGE`` and ``ROS_DOMAIN_ID`` first).
 """
 
-import argparse
 import sys
 
 from inverse_dynamics.node import INPUT_QOS, OUTPUT_QOS
-import rclpy
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from spinning import EXECUTOR_KINDS
-from spinning import make_executor
-from spinning import spin
+from spinning import run_process
 from std_msgs.msg import Float64MultiArray
 
 
@@ -66,21 +62,7 @@ def main(args=None):
     :param args: command-line arguments, ROS arguments included (default: ``sys.argv``).
     :return: the process exit code.
     """
-    args = sys.argv if args is None else args
-    rclpy.init(args=args)
-    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
-    parser.add_argument('--executor', choices=EXECUTOR_KINDS, default='single')
-    options = parser.parse_args(rclpy.utilities.remove_ros_args(args)[1:])
-    relay = NullRelay()
-    executor = make_executor(options.executor, relay.context)
-    executor.add_node(relay)
-    try:
-        spin(options.executor, executor, relay.context)
-    finally:
-        executor.shutdown()
-        relay.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_process(__doc__.strip().splitlines()[0], lambda arguments: NullRelay(), args)
 
 
 if __name__ == '__main__':

@@ -27,6 +27,9 @@ rclpy is imported only when an executor is made, so the benchmark's orchestrator
 no ROS itself, can read :data:`EXECUTOR_KINDS` without loading it.
 """
 
+import argparse
+import sys
+
 EXECUTOR_KINDS = ('single', 'events', 'events_once')
 _SPIN_ONCE_TIMEOUT = 0.1  # [s] how often the loop looks at the context when nothing arrives
 
@@ -65,3 +68,31 @@ def spin(kind, executor, context):
             executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+
+
+def run_process(description, make_node, args=None):
+    """
+    Run a benchmark target process: parse ``--executor``, build the node, spin until a signal.
+
+    :param description: the command-line help text.
+    :param make_node: a function of the command-line arguments that returns the node to spin.
+    :param args: command-line arguments, ROS arguments included (default: ``sys.argv``).
+    :return: the process exit code.
+    """
+    import rclpy
+
+    args = sys.argv if args is None else args
+    rclpy.init(args=args)
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument('--executor', choices=EXECUTOR_KINDS, default='single')
+    options = parser.parse_args(rclpy.utilities.remove_ros_args(args)[1:])
+    node = make_node(args)
+    executor = make_executor(options.executor, node.context)
+    executor.add_node(node)
+    try:
+        spin(options.executor, executor, node.context)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
