@@ -34,7 +34,9 @@ import array
 from dataclasses import dataclass
 import math
 from pathlib import Path
+import signal
 import sys
+import threading
 import time
 from typing import Any, Dict, Mapping, Optional
 
@@ -67,6 +69,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
+from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
 
@@ -845,21 +848,22 @@ class InverseDynamicsNode(Node):
         self._diagnostics_publisher.publish(message)
 
 
-def _spin(node):
+def _spin(node, stop: threading.Event):
     """
-    Dispatch the node's callbacks until its context shuts down.
+    Dispatch the node's callbacks until ``stop`` is set or the context shuts down.
 
     rclpy's EventsExecutor dispatches from C++ without rebuilding a wait set per callback: in
-    the end-to-end benchmark it halves the node's CPU and latency against the
-    SingleThreadedExecutor. Its ``spin()`` dispatches nothing in rclpy 7.1.6, so it is driven
-    by ``spin_once`` in a loop, which does; the timeout bounds how long a shutdown waits.
+    the end-to-end benchmark it halves the node's CPU against the SingleThreadedExecutor. Its
+    ``spin()`` dispatches nothing in rclpy 7.1.6, so it is driven by ``spin_once`` in a loop;
+    the timeout bounds how long a stop request waits.
     """
     executor = EventsExecutor(context=node.context)
     executor.add_node(node)
     try:
-        while node.context.ok():
+        while node.context.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=_SPIN_TIMEOUT)
     finally:
+        executor.remove_node(node)
         executor.shutdown()
 
 
@@ -872,34 +876,33 @@ def main(args=None) -> int:
     :return: the exit code: 0 after a clean shutdown (also when the signal arrives during
         start-up), 1 for an invalid configuration.
     """
+    # SIGINT and SIGTERM only ask the loop to stop. rclpy's own handlers would raise
+    # KeyboardInterrupt wherever Python happens to run, also inside the EventsExecutor while it
+    # registers callbacks, which then aborts the process when the executor is destroyed.
+    stop = threading.Event()
+    previous = {number: signal.signal(number, lambda *_: stop.set())
+                for number in (signal.SIGINT, signal.SIGTERM)}
     try:
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except _RCLError as error:
         print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        rclpy.try_shutdown()
-        return 0
     node = None
     try:
-        # Construction is inside the try: rclpy's SIGINT handler also raises KeyboardInterrupt,
-        # which may land while the node is still being built.
         node = InverseDynamicsNode(
             parameter_files=_parameter_files(sys.argv if args is None else args))
-        _spin(node)
+        _spin(node, stop)
     except ConfigError as error:
         print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
-    except Exception:
-        if rclpy.ok():
-            raise
-        # A signal shut the context down mid-start-up and rcl refused the rest: a clean stop.
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        for number, handler in previous.items():
+            signal.signal(number, handler)
     return 0
 
 

@@ -24,6 +24,7 @@ import importlib.util
 import json
 import os
 from pathlib import Path
+import selectors
 import shutil
 import signal
 import subprocess
@@ -90,15 +91,18 @@ def _check_node_finds_default_robot(program: Path, share: Path, env: dict):
     lines = []
     try:
         deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            lines.append(line)
-            if 'subscribed to' in line:
-                break
+        with selectors.DefaultSelector() as selector:
+            selector.register(process.stdout, selectors.EVENT_READ)
+            # select() bounds each wait, so a node that hangs silently fails here, in 30 s
+            while selector.select(timeout=max(0.0, deadline - time.monotonic())):
+                line = process.stdout.readline()
+                if not line:
+                    break
+                lines.append(line)
+                if 'subscribed to' in line:
+                    break
         process.send_signal(signal.SIGINT)
-        lines += process.communicate(timeout=30.0)[0].splitlines()
+        lines.append(process.communicate(timeout=30.0)[0])
     finally:
         if process.poll() is None:
             process.kill()
