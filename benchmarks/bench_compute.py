@@ -41,8 +41,8 @@ from inverse_dynamics.dynamics import mass_and_coriolis
 from inverse_dynamics.dynamics import mass_matrix
 from inverse_dynamics.model import DEFAULT_GRAVITY
 from inverse_dynamics.model import INERTIA_KEYS
-from inverse_dynamics.model import load_parameters_file
 from inverse_dynamics.model import model_from_parameters
+from inverse_dynamics.params_file import load_parameters_file
 import numpy as np
 import pinocchio as pin
 

@@ -24,7 +24,8 @@ Run: ``python benchmarks/node_runner.py --executor events_once --ros-args --para
 
 import sys
 
-from inverse_dynamics.node import _parameter_files, InverseDynamicsNode
+from inverse_dynamics.node import InverseDynamicsNode
+from inverse_dynamics.params_file import parameter_file_arguments
 from spinning import run_process
 
 
@@ -38,7 +39,7 @@ def main(args=None):
     # as the shipped main() does: a --params-file that matches nothing is an error
     return run_process(__doc__.strip().splitlines()[0],
                        lambda arguments: InverseDynamicsNode(
-                           parameter_files=_parameter_files(arguments)), args)
+                           parameter_files=parameter_file_arguments(arguments)), args)
 
 
 if __name__ == '__main__':

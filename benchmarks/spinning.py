@@ -20,6 +20,7 @@ The executor choices the end-to-end benchmark compares, for driver, relay and no
   this dispatches no callback at all and keeps a core busy; it is kept as a choice so the
   benchmark shows it rather than hides it.
 - ``events_once``: the same EventsExecutor driven by ``spin_once(timeout_sec)`` in a loop
+  (:func:`inverse_dynamics.node.spin_until`, the loop the shipped node spins with)
   until the context shuts down, which does dispatch (callbacks run from C++, without the
   Python wait-set rebuild of the SingleThreadedExecutor).
 
@@ -31,7 +32,6 @@ import argparse
 import sys
 
 EXECUTOR_KINDS = ('single', 'events', 'events_once')
-_SPIN_ONCE_TIMEOUT = 0.1  # [s] how often the loop looks at the context when nothing arrives
 
 
 def make_executor(kind, context=None):
@@ -62,8 +62,8 @@ def spin(kind, executor, context):
     from rclpy.executors import ExternalShutdownException
     try:
         if kind == 'events_once':
-            while context.ok():
-                executor.spin_once(timeout_sec=_SPIN_ONCE_TIMEOUT)
+            from inverse_dynamics.node import spin_until  # the node's own loop, the same code
+            spin_until(executor, context)
         else:
             executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -8,7 +8,7 @@
 #        [m2 (lc2^2 + l1 lc2 cos q2) + I2,                          m2 lc2^2 + I2]]
 #   C = [[h qd2, h (qd1 + qd2)], [-h qd1, 0]]
 #   g = [(m1 lc1 + m2 l1) 9.81 cos q1 + m2 lc2 9.81 cos(q1 + q2), m2 lc2 9.81 cos(q1 + q2)]
-inverse_dynamics:
+/**:  # the node that is given this file, under any name and namespace (-r __ns:=/left_arm)
   ros__parameters:
     joints: [shoulder, elbow]
     gravity: [0.0, -9.81, 0.0]

@@ -19,7 +19,7 @@
 # Gravity [0, -9.81, 0] is as printed in the document: the arm effectively lies on its side, so
 # the prismatic joint3 carries no weight. Only Izz is given per link; that is exact here (every
 # angular velocity is along z) but is not a physical rigid body, so the tools warn about it.
-inverse_dynamics:
+/**:  # the node that is given this file, under any name and namespace (-r __ns:=/left_arm)
   ros__parameters:
     joints: [joint1, joint2, joint3, joint4, joint5, joint6]
     gravity: [0.0, -9.81, 0.0]

@@ -4,7 +4,7 @@
 # as on a real rigid link. The document added that offset in base axes, where it drops out of
 # M, C and g (see seed_robot.yaml); here it does not, and M, g and tau change accordingly.
 # Every other value, and the key mapping, is as in seed_robot.yaml. Units: m, rad, kg, kg m^2.
-inverse_dynamics:
+/**:  # the node that is given this file, under any name and namespace (-r __ns:=/left_arm)
   ros__parameters:
     joints: [joint1, joint2, joint3, joint4, joint5, joint6]
     gravity: [0.0, -9.81, 0.0]

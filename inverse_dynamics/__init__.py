@@ -15,8 +15,8 @@
 """
 Inverse dynamics of serial arms: tau = M(q) qdd + C(q, qd) qd + g(q).
 
-The core (this package without :mod:`inverse_dynamics.node`) needs numpy, numba and PyYAML and
-never imports ROS::
+The core (this package without :mod:`inverse_dynamics.node` and :mod:`inverse_dynamics.testing`)
+needs numpy, numba and PyYAML and never imports ROS::
 
     from inverse_dynamics import load_model, inverse_dynamics
     model = load_model('config/seed_robot.yaml')
@@ -30,21 +30,27 @@ from inverse_dynamics.dynamics import (
     inverse_dynamics_batch,
     mass_and_coriolis,
     mass_matrix,
+    prepare,
+    PreparedModel,
 )
 from inverse_dynamics.model import (
     ConfigError,
     Joint,
-    load_model,
-    load_parameters_file,
     model_from_parameters,
     model_to_parameters,
     model_warnings,
     RobotModel,
 )
+from inverse_dynamics.params_file import (
+    load_model,
+    load_parameters_file,
+    model_from_node_parameters,
+)
 
 __all__ = [
     'ConfigError',
     'Joint',
+    'PreparedModel',
     'RobotModel',
     'coriolis_matrix',
     'gravity_vector',
@@ -54,7 +60,9 @@ __all__ = [
     'load_parameters_file',
     'mass_and_coriolis',
     'mass_matrix',
+    'model_from_node_parameters',
     'model_from_parameters',
     'model_to_parameters',
     'model_warnings',
+    'prepare',
 ]

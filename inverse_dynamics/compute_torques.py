@@ -29,8 +29,10 @@ import json
 import math
 import sys
 
-from inverse_dynamics.dynamics import gravity_vector, inverse_dynamics, mass_and_coriolis
-from inverse_dynamics.model import ConfigError, load_model, model_warnings
+from inverse_dynamics.dynamics import (
+    COMPILING_MESSAGE, gravity_vector, inverse_dynamics, kernels_cached, mass_and_coriolis)
+from inverse_dynamics.model import ConfigError, model_warnings
+from inverse_dynamics.params_file import load_model
 import numpy as np
 
 
@@ -104,6 +106,8 @@ def main(argv=None) -> int:
         for values in (q, qd, qdd):
             values[revolute] = np.radians(values[revolute])
 
+    if not kernels_cached():
+        print(f'compute_torques: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
     mass, coriolis = mass_and_coriolis(model, q, qd)
     gravity = gravity_vector(model, q)
     tau = inverse_dynamics(model, q, qd, qdd)

@@ -37,8 +37,9 @@ array shapes, because the compiled kernels trust them.
 """
 
 import math
+import weakref
 
-from inverse_dynamics.model import RobotModel
+from inverse_dynamics.model import RobotModel, rpy_to_matrix
 from numba import njit
 import numpy as np
 
@@ -46,6 +47,34 @@ import numpy as np
 # middleware's threads in the middle of the node's callback (end to end at 1 kHz, median latency
 # 1.15-1.26x a null relay's with nogil, 1.06-1.07x without).
 _JIT = {'cache': True}
+
+# The packed rows: one float64 row per joint, the only form in which the kernels see a model.
+# These names are the only way into a row. They live in this file because numba's disk cache
+# keys on the file that defines a kernel: moving a column recompiles every kernel instead of
+# loading code compiled for the old layout.
+_ROTATION = 0      # 9 entries: origin rotation (joint frame in the parent at q = 0), row-major
+_TRANSLATION = 9   # 3: origin translation [m]
+_AXIS = 12         # 3: unit joint axis in the joint frame
+_PRISMATIC = 15    # 1.0 for a prismatic joint, 0.0 for a revolute one
+_MASS = 16         # link mass [kg]
+_COM = 17          # 3: link centre of mass in the joint frame [m]
+_INERTIA = 20      # 9: link inertia about the CoM in the joint frame, row-major [kg m^2]
+_WIDTH = 29
+
+
+def _pack(model: RobotModel) -> np.ndarray:
+    """Return the read-only packed rows of ``model`` (see the layout above)."""
+    rows = np.zeros((model.dof, _WIDTH))
+    for row, joint in zip(rows, model.joints):
+        row[_ROTATION:_ROTATION + 9] = rpy_to_matrix(joint.origin_rpy).ravel()
+        row[_TRANSLATION:_TRANSLATION + 3] = joint.origin_xyz
+        row[_AXIS:_AXIS + 3] = joint.axis
+        row[_PRISMATIC] = 1.0 if joint.is_prismatic else 0.0
+        row[_MASS] = joint.mass
+        row[_COM:_COM + 3] = joint.com
+        row[_INERTIA:_INERTIA + 9] = joint.inertia.ravel()
+    rows.flags.writeable = False
+    return rows
 
 
 @njit(inline='always')
@@ -71,10 +100,10 @@ def _rotate_back(rot, x, y, z):
 
 @njit(inline='always')
 def _inertia_times(row, x, y, z):
-    """Return inertia @ v, with the inertia stored row-major in row[20:29]."""
-    return (row[20] * x + row[21] * y + row[22] * z,
-            row[23] * x + row[24] * y + row[25] * z,
-            row[26] * x + row[27] * y + row[28] * z)
+    """Return inertia @ v for the link inertia (about the CoM) of a packed row."""
+    return (row[_INERTIA] * x + row[_INERTIA + 1] * y + row[_INERTIA + 2] * z,
+            row[_INERTIA + 3] * x + row[_INERTIA + 4] * y + row[_INERTIA + 5] * z,
+            row[_INERTIA + 6] * x + row[_INERTIA + 7] * y + row[_INERTIA + 8] * z)
 
 
 @njit(**_JIT)
@@ -82,14 +111,16 @@ def _frames(packed, q, rot, pos):
     """Fill rot[i] (joint i to its parent) and pos[i] (origin of i in the parent) at q."""
     for i in range(q.shape[0]):
         row = packed[i]
-        zx, zy, zz = row[12], row[13], row[14]
-        if row[15] > 0.5:
+        zx, zy, zz = row[_AXIS], row[_AXIS + 1], row[_AXIS + 2]
+        if row[_PRISMATIC] > 0.5:
             for r in range(3):
-                rot[i, r, 0] = row[3 * r]
-                rot[i, r, 1] = row[3 * r + 1]
-                rot[i, r, 2] = row[3 * r + 2]
-                pos[i, r] = row[9 + r] + (
-                    row[3 * r] * zx + row[3 * r + 1] * zy + row[3 * r + 2] * zz) * q[i]
+                a0 = row[_ROTATION + 3 * r]
+                a1 = row[_ROTATION + 3 * r + 1]
+                a2 = row[_ROTATION + 3 * r + 2]
+                rot[i, r, 0] = a0
+                rot[i, r, 1] = a1
+                rot[i, r, 2] = a2
+                pos[i, r] = row[_TRANSLATION + r] + (a0 * zx + a1 * zy + a2 * zz) * q[i]
         else:
             c = math.cos(q[i])
             s = math.sin(q[i])
@@ -99,11 +130,13 @@ def _frames(packed, q, rot, pos):
             e10, e11, e12 = v * zy * zx + s * zz, c + v * zy * zy, v * zy * zz - s * zx
             e20, e21, e22 = v * zz * zx - s * zy, v * zz * zy + s * zx, c + v * zz * zz
             for r in range(3):
-                a0, a1, a2 = row[3 * r], row[3 * r + 1], row[3 * r + 2]
+                a0 = row[_ROTATION + 3 * r]
+                a1 = row[_ROTATION + 3 * r + 1]
+                a2 = row[_ROTATION + 3 * r + 2]
                 rot[i, r, 0] = a0 * e00 + a1 * e10 + a2 * e20
                 rot[i, r, 1] = a0 * e01 + a1 * e11 + a2 * e21
                 rot[i, r, 2] = a0 * e02 + a1 * e12 + a2 * e22
-                pos[i, r] = row[9 + r]
+                pos[i, r] = row[_TRANSLATION + r]
 
 
 @njit(**_JIT)
@@ -128,8 +161,8 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
         lx, ly, lz = _rotate_back(rot[i], lx + tx + sx, ly + ty + sy, lz + tz + sz)
         wx, wy, wz = _rotate_back(rot[i], wx, wy, wz)
         ax, ay, az = _rotate_back(rot[i], ax, ay, az)
-        zx, zy, zz = row[12], row[13], row[14]
-        if row[15] > 0.5:
+        zx, zy, zz = row[_AXIS], row[_AXIS + 1], row[_AXIS + 2]
+        if row[_PRISMATIC] > 0.5:
             cx, cy, cz = _cross(wx, wy, wz, zx, zy, zz)
             lx += zx * qdd[i] + 2.0 * cx * qd[i]
             ly += zy * qdd[i] + 2.0 * cy * qd[i]
@@ -142,8 +175,8 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
             wx += zx * qd[i]
             wy += zy * qd[i]
             wz += zz * qd[i]
-        mass = row[16]
-        cx, cy, cz = row[17], row[18], row[19]
+        mass = row[_MASS]
+        cx, cy, cz = row[_COM], row[_COM + 1], row[_COM + 2]
         tx, ty, tz = _cross(ax, ay, az, cx, cy, cz)
         sx, sy, sz = _cross(wx, wy, wz, cx, cy, cz)
         sx, sy, sz = _cross(wx, wy, wz, sx, sy, sz)
@@ -167,17 +200,18 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
             nx += sx
             ny += sy
             nz += sz
-        tx, ty, tz = _cross(row[17], row[18], row[19], force[i, 0], force[i, 1], force[i, 2])
+        tx, ty, tz = _cross(row[_COM], row[_COM + 1], row[_COM + 2],
+                            force[i, 0], force[i, 1], force[i, 2])
         nx += torque[i, 0] + tx
         ny += torque[i, 1] + ty
         nz += torque[i, 2] + tz
         fx += force[i, 0]
         fy += force[i, 1]
         fz += force[i, 2]
-        if row[15] > 0.5:
-            tau[i] = row[12] * fx + row[13] * fy + row[14] * fz
+        if row[_PRISMATIC] > 0.5:
+            tau[i] = row[_AXIS] * fx + row[_AXIS + 1] * fy + row[_AXIS + 2] * fz
         else:
-            tau[i] = row[12] * nx + row[13] * ny + row[14] * nz
+            tau[i] = row[_AXIS] * nx + row[_AXIS + 1] * ny + row[_AXIS + 2] * nz
 
 
 @njit(**_JIT)
@@ -196,8 +230,8 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
     for i in range(n):
         row = packed[i]
         rot_i = rot[i]
-        zx, zy, zz = row[12], row[13], row[14]
-        prismatic = row[15] > 0.5
+        zx, zy, zz = row[_AXIS], row[_AXIS + 1], row[_AXIS + 2]
+        prismatic = row[_PRISMATIC] > 0.5
         px, py, pz = pos[i, 0], pos[i, 1], pos[i, 2]
         if prismatic:
             dpx, dpy, dpz = _rotate(rot_i, zx * direction[i], zy * direction[i],
@@ -230,8 +264,8 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
             ax += zx * accel[i]
             ay += zy * accel[i]
             az += zz * accel[i]
-        mass = row[16]
-        cx, cy, cz = row[17], row[18], row[19]
+        mass = row[_MASS]
+        cx, cy, cz = row[_COM], row[_COM + 1], row[_COM + 2]
         tx, ty, tz = _cross(ax, ay, az, cx, cy, cz)
         force[i, 0] = mass * (lx + tx)
         force[i, 1] = mass * (ly + ty)
@@ -249,8 +283,8 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
         if i + 1 < n:
             child = packed[i + 1]
             rot_c = rot[i + 1]
-            zx, zy, zz = child[12], child[13], child[14]
-            if child[15] > 0.5:
+            zx, zy, zz = child[_AXIS], child[_AXIS + 1], child[_AXIS + 2]
+            if child[_PRISMATIC] > 0.5:
                 dpx, dpy, dpz = _rotate(rot_c, zx * direction[i + 1], zy * direction[i + 1],
                                         zz * direction[i + 1])
             else:
@@ -278,7 +312,7 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
             dnx += tx + sx
             dny += ty + sy
             dnz += tz + sz
-        cx, cy, cz = row[17], row[18], row[19]
+        cx, cy, cz = row[_COM], row[_COM + 1], row[_COM + 2]
         tx, ty, tz = _cross(cx, cy, cz, force[i, 0], force[i, 1], force[i, 2])
         nx += torque[i, 0] + tx
         ny += torque[i, 1] + ty
@@ -293,12 +327,12 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
         dfx += force[i, 3]
         dfy += force[i, 4]
         dfz += force[i, 5]
-        if row[15] > 0.5:
-            value[i] = row[12] * fx + row[13] * fy + row[14] * fz
-            tangent[i] = row[12] * dfx + row[13] * dfy + row[14] * dfz
+        if row[_PRISMATIC] > 0.5:
+            value[i] = row[_AXIS] * fx + row[_AXIS + 1] * fy + row[_AXIS + 2] * fz
+            tangent[i] = row[_AXIS] * dfx + row[_AXIS + 1] * dfy + row[_AXIS + 2] * dfz
         else:
-            value[i] = row[12] * nx + row[13] * ny + row[14] * nz
-            tangent[i] = row[12] * dnx + row[13] * dny + row[14] * dnz
+            value[i] = row[_AXIS] * nx + row[_AXIS + 1] * ny + row[_AXIS + 2] * nz
+            tangent[i] = row[_AXIS] * dnx + row[_AXIS + 1] * dny + row[_AXIS + 2] * dnz
 
 
 @njit(**_JIT)
@@ -380,23 +414,8 @@ def gather_finite(source, index, out):
 
 
 @njit(**_JIT)
-def saturated_inverse_dynamics(packed, gravity, q, qd, qdd, limits, tau, saturated):
-    """
-    Write tau (RNEA) clipped to +-limits into ``tau``; return how many joints were clipped.
-
-    A hot-path kernel (the node's): it trusts its arguments (``model.packed``, a gravity
-    vector, arrays of length dof), so check them first.
-
-    :param packed: ``RobotModel.packed``.
-    :param gravity: gravity [m/s^2] (zeros to leave g(q) out).
-    :param q: joint positions [rad | m].
-    :param qd: joint velocities [rad/s | m/s].
-    :param qdd: joint accelerations [rad/s^2 | m/s^2].
-    :param limits: effort limits [N m | N], ``inf`` for none.
-    :param tau: output efforts [N m | N].
-    :param saturated: output bool flags, true where tau was clipped.
-    :return: the number of clipped joints, or -1 if an effort is not finite (nothing clipped).
-    """
+def _saturated_rnea(packed, gravity, q, qd, qdd, limits, tau, saturated):
+    """Write the RNEA clipped to +-limits into tau; return the clipped count, -1 if not finite."""
     _rnea(packed, gravity, q, qd, qdd, tau)
     for i in range(tau.shape[0]):
         if not math.isfinite(tau[i]):
@@ -416,6 +435,106 @@ def saturated_inverse_dynamics(packed, gravity, q, qd, qdd, limits, tau, saturat
     return clipped
 
 
+_ZERO_GRAVITY = np.zeros(3)
+_ZERO_GRAVITY.flags.writeable = False
+
+
+class PreparedModel:
+    """
+    A model packed once for the compiled kernels, and the unchecked calls of a hot loop.
+
+    Pinocchio's model/data split: :class:`~inverse_dynamics.model.RobotModel` describes the
+    robot, this holds what the kernels read. :func:`prepare` returns the one of a model; the
+    public functions below use it, and a hot loop (the node's per-message step) calls its
+    methods directly, which trust their arguments: float64 arrays of length ``dof``, checked
+    once by the caller.
+    """
+
+    __slots__ = ('model', 'dof', 'effort_limits', '_packed', '_gravity', '__weakref__')
+
+    def __init__(self, model: RobotModel):
+        """
+        Pack ``model``; prefer :func:`prepare`, which keeps one per model.
+
+        :param model: the robot.
+        """
+        self.model = model
+        self.dof = model.dof
+        self.effort_limits = model.effort_limits
+        self.effort_limits.flags.writeable = False
+        self._packed = _pack(model)
+        self._gravity = model.gravity
+
+    def gravity(self, include_gravity: bool = True) -> np.ndarray:
+        """Return the gravity vector the kernels use [m/s^2]: the model's, or zeros."""
+        return self._gravity if include_gravity else _ZERO_GRAVITY
+
+    def inverse_dynamics_into(self, q, qd, qdd, tau, include_gravity: bool = True):
+        """
+        Write tau = M(q) qdd + C(q, qd) qd + g(q) into ``tau`` (unchecked).
+
+        :param q: joint positions [rad | m].
+        :param qd: joint velocities [rad/s | m/s].
+        :param qdd: joint accelerations [rad/s^2 | m/s^2].
+        :param tau: output efforts [N m | N].
+        :param include_gravity: add g(q).
+        """
+        _rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
+              q, qd, qdd, tau)
+
+    def saturated_inverse_dynamics(self, q, qd, qdd, tau, saturated,
+                                   include_gravity: bool = True) -> int:
+        """
+        Write tau clipped to the effort limits into ``tau`` (unchecked); flag clipped joints.
+
+        Any buffer of float64 works for the vectors (numpy arrays, views of ``array.array``).
+
+        :param q: joint positions [rad | m].
+        :param qd: joint velocities [rad/s | m/s].
+        :param qdd: joint accelerations [rad/s^2 | m/s^2].
+        :param tau: output efforts [N m | N].
+        :param saturated: output bool array, true where tau was clipped.
+        :param include_gravity: add g(q).
+        :return: the number of clipped joints, or -1 if an effort is not finite (then nothing
+            is clipped and ``saturated`` is unchanged).
+        """
+        return _saturated_rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
+                               q, qd, qdd, self.effort_limits, tau, saturated)
+
+    def inverse_dynamics_batch_into(self, q, qd, qdd, tau, include_gravity: bool = True):
+        """Write tau of many samples (arrays of shape (samples, dof)) into ``tau`` (unchecked)."""
+        _rnea_batch(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
+                    q, qd, qdd, tau)
+
+    def mass_matrix_into(self, q, mass):
+        """Write M(q) into the (dof, dof) array ``mass`` (unchecked)."""
+        _mass_matrix(self._packed, q, mass)
+
+    def mass_and_coriolis_into(self, q, qd, mass, coriolis):
+        """Write M(q) and C(q, qd) into two (dof, dof) arrays (unchecked)."""
+        _mass_and_coriolis(self._packed, q, qd, mass, coriolis)
+
+
+# One PreparedModel per live model; models compare by identity, and an entry leaves with its
+# model. A dictionary lookup costs tens of nanoseconds, repacking microseconds.
+_PREPARED = {}
+
+
+def prepare(model: RobotModel) -> PreparedModel:
+    """
+    Return the :class:`PreparedModel` of ``model``, packing it on first use.
+
+    :param model: the robot.
+    :return: the same object for the same model for as long as the model lives.
+    """
+    prepared = _PREPARED.get(id(model))
+    if prepared is None or prepared.model is not model:
+        prepared = PreparedModel(model)
+        _PREPARED[id(model)] = prepared
+        weakref.finalize(model, _PREPARED.pop, id(model), None)
+    return prepared
+
+
 def _vector(model: RobotModel, name: str, value) -> np.ndarray:
     array = np.ascontiguousarray(value, dtype=np.float64)
     if array.shape != (model.dof,):
@@ -431,9 +550,6 @@ def _samples(model: RobotModel, name: str, value) -> np.ndarray:
     return array
 
 
-_ZERO_GRAVITY = np.zeros(3)
-
-
 def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True) -> np.ndarray:
     """
     Return the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) (recursive Newton-Euler).
@@ -446,8 +562,8 @@ def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True
     :return: efforts [N m | N], shape (dof,).
     """
     tau = np.empty(model.dof)
-    _rnea(model.packed, model.gravity if include_gravity else _ZERO_GRAVITY,
-          _vector(model, 'q', q), _vector(model, 'qd', qd), _vector(model, 'qdd', qdd), tau)
+    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), _vector(model, 'qd', qd),
+                                         _vector(model, 'qdd', qdd), tau, include_gravity)
     return tau
 
 
@@ -467,8 +583,7 @@ def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool 
     if not q.shape == qd.shape == qdd.shape:
         raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
     tau = np.empty(q.shape)
-    _rnea_batch(model.packed, model.gravity if include_gravity else _ZERO_GRAVITY,
-                q, qd, qdd, tau)
+    prepare(model).inverse_dynamics_batch_into(q, qd, qdd, tau, include_gravity)
     return tau
 
 
@@ -483,7 +598,7 @@ def mass_matrix(model: RobotModel, q) -> np.ndarray:
     :return: M [kg m^2 | kg], shape (dof, dof).
     """
     mass = np.empty((model.dof, model.dof))
-    _mass_matrix(model.packed, _vector(model, 'q', q), mass)
+    prepare(model).mass_matrix_into(_vector(model, 'q', q), mass)
     return mass
 
 
@@ -510,8 +625,8 @@ def mass_and_coriolis(model: RobotModel, q, qd):
     """
     mass = np.empty((model.dof, model.dof))
     coriolis = np.empty((model.dof, model.dof))
-    _mass_and_coriolis(model.packed, _vector(model, 'q', q), _vector(model, 'qd', qd),
-                       mass, coriolis)
+    prepare(model).mass_and_coriolis_into(_vector(model, 'q', q), _vector(model, 'qd', qd),
+                                          mass, coriolis)
     return mass, coriolis
 
 
@@ -525,5 +640,27 @@ def gravity_vector(model: RobotModel, q) -> np.ndarray:
     """
     zero = np.zeros(model.dof)
     tau = np.empty(model.dof)
-    _rnea(model.packed, model.gravity, _vector(model, 'q', q), zero, zero, tau)
+    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), zero, zero, tau)
     return tau
+
+
+_KERNELS = (gather_finite, _rnea, _saturated_rnea, _rnea_batch, _mass_matrix,
+            _mass_and_coriolis)
+COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
+                     'afterwards; this takes a few seconds)')
+
+
+def kernels_cached() -> bool:
+    """
+    Return whether numba's disk cache holds compiled code for every kernel.
+
+    When it does not (a new install, or an edited ``dynamics.py``), the first call of each
+    kernel compiles it, which takes seconds: callers say so instead of pausing silently
+    (:data:`COMPILING_MESSAGE`).
+
+    :return: false when the next first calls will compile.
+    """
+    try:
+        return all(kernel._cache._cache_file._load_index() for kernel in _KERNELS)
+    except (AttributeError, OSError, TypeError, ValueError):
+        return True  # numba's cache internals moved: stay quiet rather than fail

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Robot model: a serial chain of revolute and prismatic joints, loaded and validated once.
+Robot model: a serial chain of revolute and prismatic joints, built and validated once.
 
 Conventions (URDF, REP 103, SI units: m, rad, kg, kg m^2, m/s^2, N, N m):
 
@@ -24,48 +24,187 @@ Conventions (URDF, REP 103, SI units: m, rad, kg, kg m^2, m/s^2, N, N m):
   frame, and the inertia tensor about the centre of mass in the joint frame [kg m^2].
 - ``gravity`` [m/s^2] is given in the base frame.
 
-The parameters arrive as the flat, dotted names that a ROS 2 node sees (``joint1.mass``,
-``joint1.inertia.izz``): :func:`load_parameters_file` flattens a parameter YAML file into exactly
-that form, so the node and the command-line tools share :func:`model_from_parameters`.
+A model is built from its parameters (:func:`model_from_parameters`): ``joints``, ``gravity``
+and one map per joint, nested as in a robot file's ``ros__parameters`` or flat with dotted
+names (``joint2.inertia.izz``) as a ROS 2 node sees them. The model knows nothing of parameter
+files or node options (:mod:`inverse_dynamics.params_file` does). Every check of a value and
+its message live here, in the ``check_*`` functions, which the URDF import, the node and the
+command-line tools use too.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
-import os
 import re
 from typing import Any, Dict, Mapping, Optional, Tuple
 
-from inverse_dynamics.options import NODE_OPTION_NAMES
 import numpy as np
-import yaml
 
-NODE_NAME = 'inverse_dynamics'
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 JOINT_TYPES = ('revolute', 'prismatic')
 INERTIA_KEYS = ('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz')
-JOINT_KEYS = ('type', 'axis', 'origin_xyz', 'origin_rpy', 'mass', 'com', 'effort_limit')
-REQUIRED_JOINT_KEYS = ('type', 'axis', 'mass')
-# Parameters that every ROS 2 node has or that rclpy adds; they are not part of the model.
-ROS_PARAMETER_NAMES = frozenset({'use_sim_time', 'start_type_description_service'})
-ROS_PARAMETER_PREFIXES = ('qos_overrides.',)
+_INERTIA_INDICES = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 JOINT_NAME_PATTERN = re.compile(r'[A-Za-z][A-Za-z0-9_]*\Z')  # usable as a ROS parameter name
 # Largest negative eigenvalue, relative to max(1, |largest entry|), that an inertia tensor may
 # have: round-off below it is not a physical error.
 PSD_TOLERANCE = 1e-12
+# Largest magnitude of any model number in SI units. Beyond it the products in M and g
+# (mass x length^2, over a chain) could overflow float64 for ordinary joint states; no real arm
+# comes near it.
+MAGNITUDE_LIMIT = 1e9
 
-# Column layout of RobotModel.packed, one row per joint, read by inverse_dynamics.dynamics.
-PACK_ROTATION = slice(0, 9)      # origin rotation, row-major 3x3
-PACK_TRANSLATION = slice(9, 12)  # origin translation [m]
-PACK_AXIS = slice(12, 15)        # unit axis in the joint frame
-PACK_PRISMATIC = 15              # 1.0 for prismatic joints, 0.0 for revolute
-PACK_MASS = 16                   # [kg]
-PACK_COM = slice(17, 20)         # [m]
-PACK_INERTIA = slice(20, 29)     # about the CoM, row-major 3x3 [kg m^2]
-PACK_WIDTH = 29
+
+@dataclass(frozen=True)
+class ModelKey:
+    """One parameter of the robot model: its name, default (None: required) and meaning."""
+
+    name: str
+    default: Any
+    description: str
+
+
+# The model's parameters: the top-level ones, and those of each joint (``<joint>.<name>``).
+# The node declares and describes exactly these; the README's table lists them.
+TOP_LEVEL_KEYS = (
+    ModelKey('joints', None,
+             'Ordered joint names of the serial chain, base to tip (the order of every output).'),
+    ModelKey('gravity', list(DEFAULT_GRAVITY), 'Gravity vector [m/s^2] in the base frame.'),
+)
+JOINT_KEYS = (
+    ModelKey('type', None, 'Joint type: revolute or prismatic.'),
+    ModelKey('axis', None, 'Joint axis (unit vector, normalized on load) in the joint frame.'),
+    ModelKey('origin_xyz', [0.0, 0.0, 0.0],
+             'Joint origin [m] in the previous joint frame (the base for the first joint).'),
+    ModelKey('origin_rpy', [0.0, 0.0, 0.0],
+             'Joint origin roll, pitch, yaw [rad] (fixed axes) in the previous joint frame.'),
+    ModelKey('mass', None, 'Mass [kg] of the link this joint moves.'),
+    ModelKey('com', [0.0, 0.0, 0.0], 'Centre of mass [m] of the link, in the joint frame.'),
+) + tuple(
+    ModelKey(f'inertia.{key}', 0.0, f'Inertia tensor element {key} [kg m^2] about the centre of '
+                                    'mass, in the joint frame.')
+    for key in INERTIA_KEYS
+) + (
+    ModelKey('effort_limit', math.inf,
+             'Effort limit [N m | N]; published efforts are saturated to +-this value '
+             '(inf: none).'),
+)
+_JOINT_KEY_NAMES = tuple(key.name for key in JOINT_KEYS)
+_PLAIN_JOINT_KEY_NAMES = tuple(name for name in _JOINT_KEY_NAMES if '.' not in name)
+RESERVED_NAMES = frozenset(key.name for key in TOP_LEVEL_KEYS)
 
 
 class ConfigError(ValueError):
     """A robot configuration that cannot be used; the message names the source and parameter."""
+
+
+# Checks ---------------------------------------------------------------------------------------
+# Each takes the value and ``where`` (``'<source>: <parameter>'``) and returns the checked value
+# or raises ConfigError('<where>: <what was expected>, got <value>').
+
+
+def check_number(value, where: str, minimum: Optional[float] = None,
+                 limit: Optional[float] = MAGNITUDE_LIMIT) -> float:
+    """
+    Return ``value`` as a finite float, or raise ConfigError naming ``where``.
+
+    :param value: a number (int or float; bool is not a number).
+    :param where: ``'<source>: <parameter>'`` for the message.
+    :param minimum: smallest allowed value, if any.
+    :param limit: largest allowed magnitude (None: any finite value).
+    :return: the value as float.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ConfigError(f'{where}: must be a number, got {value!r}')
+    value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(f'{where}: must be finite, got {value!r}')
+    if minimum is not None and value < minimum:
+        raise ConfigError(f'{where}: must be >= {minimum}, got {value!r}')
+    if limit is not None and abs(value) > limit:
+        raise ConfigError(f'{where}: must be at most {limit:g} in magnitude (SI units; larger '
+                          f'values overflow the dynamics), got {value!r}')
+    return value
+
+
+def check_vector(value, where: str, length: int = 3) -> np.ndarray:
+    """
+    Return ``value`` as a float64 array of ``length`` finite numbers, or raise ConfigError.
+
+    ROS 2 parameter arrays are homogeneous, so a list that mixes integers and floats is refused
+    here as rcl refuses it in a parameter file.
+
+    :param value: a list, tuple or 1-D array.
+    :param where: ``'<source>: <parameter>'`` for the message.
+    :param length: the required number of elements.
+    :return: a new array.
+    """
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)):
+        raise ConfigError(f'{where}: must be a list of {length} numbers, got {value!r}')
+    if len(value) != length:
+        raise ConfigError(f'{where}: must be a list of {length} numbers, got {len(value)}: '
+                          f'{value!r}')
+    numbers = [check_number(item, where) for item in value]
+    if {type(item) for item in value} == {int, float}:
+        raise ConfigError(f'{where}: mixes integers and floats, which a ROS 2 parameter cannot '
+                          f'hold; write every element as a float (e.g. 0.0), got {value!r}')
+    return np.array(numbers, dtype=float)
+
+
+def check_gravity(value, where: str) -> np.ndarray:
+    """
+    Return a gravity vector [m/s^2] as a float64 array, or raise ConfigError.
+
+    :param value: three numbers.
+    :param where: ``'<source>: gravity'`` (or the option that gave it) for the message.
+    :return: a new array.
+    """
+    return check_vector(value, where)
+
+
+def check_inertia(inertia: np.ndarray, where: str) -> np.ndarray:
+    """
+    Return a symmetric 3x3 inertia tensor [kg m^2] if positive semi-definite, else raise.
+
+    :param inertia: the tensor (symmetric by construction, see :func:`inertia_matrix`).
+    :param where: ``'<source>: <joint>.inertia'`` for the message.
+    :return: ``inertia``.
+    """
+    eigenvalues = np.linalg.eigvalsh(inertia)
+    if eigenvalues.min() < -PSD_TOLERANCE * max(1.0, float(np.abs(inertia).max())):
+        raise ConfigError(f'{where}: must be positive semi-definite, got eigenvalues '
+                          f'{eigenvalues.round(12).tolist()}')
+    return inertia
+
+
+def check_joint_names(names, where: str) -> Tuple[str, ...]:
+    """
+    Return the joint names as a tuple if they are valid, unique ROS parameter names.
+
+    :param names: the ``joints`` list.
+    :param where: ``'<source>: joints'`` for the message.
+    :return: the names.
+    """
+    if names is None:
+        raise ConfigError(f'{where}: missing (required, the ordered list of joint names)')
+    if isinstance(names, (str, bytes)) or not isinstance(names, (list, tuple)):
+        raise ConfigError(f'{where}: must be a list of joint names, got {names!r}')
+    if not names:
+        raise ConfigError(f'{where}: must list at least one joint, got []')
+    for name in names:
+        if not isinstance(name, str) or not JOINT_NAME_PATTERN.match(name):
+            raise ConfigError(
+                f'{where}: joint names must be letters, digits and underscores, starting with '
+                f'a letter (they are ROS parameter names), got {name!r}')
+        if name in RESERVED_NAMES:
+            raise ConfigError(f'{where}: {name!r} is a reserved parameter name')
+    duplicates = sorted({name for name in names if names.count(name) > 1})
+    if duplicates:
+        raise ConfigError(f'{where}: duplicate joint names: {", ".join(duplicates)}')
+    return tuple(names)
+
+
+# The model ------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,25 +229,11 @@ class Joint:
 
 @dataclass(frozen=True, eq=False)
 class RobotModel:
-    """A validated serial chain, built by :func:`model_from_parameters` or :func:`load_model`."""
+    """A validated serial chain, built by :func:`model_from_parameters` or a loader."""
 
     joints: Tuple[Joint, ...]
     gravity: np.ndarray
     source: str = '<parameters>'
-    packed: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self):
-        packed = np.zeros((len(self.joints), PACK_WIDTH))
-        for row, joint in zip(packed, self.joints):
-            row[PACK_ROTATION] = rpy_to_matrix(joint.origin_rpy).ravel()
-            row[PACK_TRANSLATION] = joint.origin_xyz
-            row[PACK_AXIS] = joint.axis
-            row[PACK_PRISMATIC] = 1.0 if joint.is_prismatic else 0.0
-            row[PACK_MASS] = joint.mass
-            row[PACK_COM] = joint.com
-            row[PACK_INERTIA] = joint.inertia.ravel()
-        packed.flags.writeable = False
-        object.__setattr__(self, 'packed', packed)
 
     @property
     def dof(self) -> int:
@@ -154,170 +279,182 @@ def inertia_matrix(ixx, ixy, ixz, iyy, iyz, izz) -> np.ndarray:
     return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
 
 
+def inertia_entries(inertia: np.ndarray) -> Dict[str, float]:
+    """Return the six independent entries of an inertia tensor by their INERTIA_KEYS names."""
+    return {key: float(inertia[row, col])
+            for key, (row, col) in zip(INERTIA_KEYS, _INERTIA_INDICES)}
+
+
 def _frozen(values) -> np.ndarray:
     array = np.array(values, dtype=float)
     array.flags.writeable = False
     return array
 
 
-class _Reader:
-    """Typed access to flat parameters, raising ConfigError that names source and parameter."""
-
-    def __init__(self, parameters: Mapping[str, Any], source: str):
-        self.parameters = parameters
-        self.source = source
-
-    def error(self, name: str, message: str) -> ConfigError:
-        return ConfigError(f'{self.source}: {name}: {message}')
-
-    def number(self, name: str, value) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(name, f'must be a number, got {value!r}')
-        value = float(value)
-        if not math.isfinite(value):
-            raise self.error(name, f'must be finite, got {value!r}')
-        return value
-
-    def get_number(self, name: str, default: Optional[float] = None) -> float:
-        if name not in self.parameters:
-            if default is None:
-                raise self.error(name, 'missing (required)')
-            return default
-        return self.number(name, self.parameters[name])
-
-    def get_vector(self, name: str, default=None, length: int = 3) -> np.ndarray:
-        if name not in self.parameters:
-            if default is None:
-                raise self.error(name, f'missing (required, a list of {length} numbers)')
-            return np.array(default, dtype=float)
-        value = self.parameters[name]
-        if isinstance(value, np.ndarray):
-            value = value.tolist()
-        if not isinstance(value, (list, tuple)):
-            raise self.error(name, f'must be a list of {length} numbers, got {value!r}')
-        if len(value) != length:
-            raise self.error(
-                name, f'must be a list of {length} numbers, got {len(value)}: {value!r}')
-        numbers = [self.number(name, item) for item in value]
-        kinds = {type(item) for item in value}
-        if kinds == {int, float}:
-            # ROS 2 parameter arrays are homogeneous: rcl rejects [0.0, 0, 1] in a params file.
-            raise self.error(
-                name, f'mixes integers and floats, which a ROS 2 parameter cannot hold; '
-                f'write every element as a float (e.g. 0.0), got {value!r}')
-        return np.array(numbers, dtype=float)
-
-    def get_string(self, name: str, choices: Tuple[str, ...]) -> str:
-        if name not in self.parameters:
-            raise self.error(name, f'missing (required, one of {", ".join(choices)})')
-        value = self.parameters[name]
-        if value not in choices:
-            raise self.error(name, f'must be one of {", ".join(choices)}, got {value!r}')
-        return value
-
-
-def _is_ros_parameter(name: str) -> bool:
-    return (name in ROS_PARAMETER_NAMES or name in NODE_OPTION_NAMES
-            or name.startswith(ROS_PARAMETER_PREFIXES))
-
-
-def model_parameter_names(parameters: Mapping[str, Any]):
+def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
     """
-    Return the names in ``parameters`` that describe the model (not node options or ROS's own).
+    Return nested parameter maps as dotted names, the way ROS 2 reads a parameter file.
 
-    :param parameters: flat parameter names and values.
-    :return: a sorted list of names.
+    Flat input comes back unchanged, so either form may be passed.
+
+    :param tree: nested dictionaries (the content of ``ros__parameters``).
+    :param prefix: name prefix for the recursion.
+    :return: a flat dictionary.
     """
-    return sorted(name for name in parameters if not _is_ros_parameter(name))
+    flat = {}
+    for key, value in tree.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, Mapping):
+            flat.update(flatten_parameters(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
 
 
-def model_from_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'):
+def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
+               origin_rpy=(0.0, 0.0, 0.0), com=(0.0, 0.0, 0.0), inertia=None,
+               effort_limit=math.inf, source: str = '<values>') -> Joint:
     """
-    Build and validate a robot model from flat ROS 2 parameters.
+    Return a validated :class:`Joint` of raw values (numbers, lists or arrays).
 
-    :param parameters: dotted names to values, as a node sees them (``joints``, ``gravity``,
-        ``<joint>.type``, ``<joint>.inertia.izz``, ...); node options and ROS's own parameters
-        are ignored.
-    :param source: what to call the parameters in error messages (usually a file name).
-    :return: a :class:`RobotModel`.
-    :raises ConfigError: naming the source and the parameter, with expected and actual value.
+    :param name: the joint name (checked with the others by :func:`make_model`).
+    :param joint_type: ``revolute`` or ``prismatic``.
+    :param axis: joint axis in the joint frame (normalized here; zero is an error).
+    :param mass: link mass [kg], >= 0 (0: a massless link, whose inertia must be 0).
+    :param origin_xyz: joint origin in the previous joint's frame [m].
+    :param origin_rpy: its roll, pitch, yaw [rad].
+    :param com: link centre of mass in the joint frame [m].
+    :param inertia: a mapping of :data:`INERTIA_KEYS` (missing ones 0) or a symmetric 3x3
+        array [kg m^2], about the centre of mass in the joint frame (None: zero).
+    :param effort_limit: [N m | N], > 0 (inf: none).
+    :param source: what to call the values in error messages (a file name).
+    :return: the joint, with read-only arrays.
+    :raises ConfigError: naming ``<source>: <name>.<key>``.
     """
-    reader = _Reader(parameters, source)
-    names = parameters.get('joints')
-    if names is None:
-        raise reader.error('joints', 'missing (required, the ordered list of joint names)')
-    if isinstance(names, (str, bytes)) or not isinstance(names, (list, tuple)):
-        raise reader.error('joints', f'must be a list of joint names, got {names!r}')
-    if not names:
-        raise reader.error('joints', 'must list at least one joint, got []')
-    reserved = ({'joints', 'gravity'} | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
-                | {prefix.rstrip('.') for prefix in ROS_PARAMETER_PREFIXES})
-    for name in names:
-        if not isinstance(name, str) or not JOINT_NAME_PATTERN.match(name):
-            raise reader.error(
-                'joints', f'joint names must be letters, digits and underscores, starting with '
-                f'a letter (they are ROS parameter names), got {name!r}')
-        if name in reserved:
-            raise reader.error('joints', f'{name!r} is a reserved parameter name')
-    duplicates = sorted({name for name in names if names.count(name) > 1})
-    if duplicates:
-        raise reader.error('joints', f'duplicate joint names: {", ".join(duplicates)}')
+    def where(key: str) -> str:
+        return f'{source}: {name}.{key}'
 
-    known = {'joints', 'gravity'}
-    for name in names:
-        known.update(f'{name}.{key}' for key in JOINT_KEYS)
-        known.update(f'{name}.inertia.{key}' for key in INERTIA_KEYS)
-    for key in model_parameter_names(parameters):
-        if key not in known:
-            head = key.split('.', 1)[0]
-            if head in names:
-                raise reader.error(key, f'unknown parameter; a joint takes {", ".join(JOINT_KEYS)}'
-                                        f' and inertia.{{{",".join(INERTIA_KEYS)}}}')
-            raise reader.error(key, f'unknown parameter (not a joint listed in joints: '
-                                    f'{", ".join(names)})')
-
-    gravity = reader.get_vector('gravity', DEFAULT_GRAVITY)
-    joints = tuple(_read_joint(reader, name) for name in names)
-    return RobotModel(joints=joints, gravity=_frozen(gravity), source=source)
-
-
-def _read_joint(reader: _Reader, name: str) -> Joint:
-    for key in REQUIRED_JOINT_KEYS:
-        if f'{name}.{key}' not in reader.parameters:
-            raise reader.error(f'{name}.{key}', 'missing (required)')
-    joint_type = reader.get_string(f'{name}.type', JOINT_TYPES)
-    axis = reader.get_vector(f'{name}.axis')
+    if joint_type not in JOINT_TYPES:
+        raise ConfigError(f'{where("type")}: must be one of {", ".join(JOINT_TYPES)}, '
+                          f'got {joint_type!r}')
+    axis = check_vector(axis, where('axis'))
     norm = float(np.linalg.norm(axis))
     if norm < 1e-12:
-        raise reader.error(f'{name}.axis', f'must be a non-zero vector, got {axis.tolist()}')
-    mass = reader.get_number(f'{name}.mass')
+        raise ConfigError(f'{where("axis")}: must be a non-zero vector, got {axis.tolist()}')
+    mass = check_number(mass, where('mass'))
     if mass < 0.0:
-        raise reader.error(f'{name}.mass', f'must be >= 0 (0 for a massless link), got {mass!r}')
-    inertia = inertia_matrix(*(reader.get_number(f'{name}.inertia.{key}', 0.0)
-                               for key in INERTIA_KEYS))
-    scale = max(1.0, float(np.abs(inertia).max()))
-    if np.linalg.eigvalsh(inertia).min() < -PSD_TOLERANCE * scale:
-        raise reader.error(
-            f'{name}.inertia', f'must be positive semi-definite, got eigenvalues '
-            f'{np.linalg.eigvalsh(inertia).round(12).tolist()}')
+        raise ConfigError(f'{where("mass")}: must be >= 0 (0 for a massless link), got {mass!r}')
+    if inertia is None or isinstance(inertia, Mapping):
+        entries = inertia or {}
+        inertia = inertia_matrix(*(check_number(entries.get(key, 0.0), where(f'inertia.{key}'))
+                                   for key in INERTIA_KEYS))
+    else:
+        inertia = np.array(inertia, dtype=float)
+        for key, value in inertia_entries(inertia).items():
+            check_number(value, where(f'inertia.{key}'))
+    check_inertia(inertia, where('inertia'))
     if mass == 0.0 and np.any(inertia):
-        raise reader.error(
-            f'{name}.inertia', 'must be zero for a massless link (mass 0), got '
-            f'{[float(value) for value in inertia[np.triu_indices(3)]]}')
-    effort_limit = reader.get_number(f'{name}.effort_limit', math.inf)
+        raise ConfigError(f'{where("inertia")}: must be zero for a massless link (mass 0), got '
+                          f'{list(inertia_entries(inertia).values())}')
+    effort_limit = check_number(effort_limit, where('effort_limit'), limit=None) \
+        if effort_limit != math.inf else math.inf
     if effort_limit <= 0.0:
-        raise reader.error(f'{name}.effort_limit', f'must be > 0, got {effort_limit!r}')
+        raise ConfigError(f'{where("effort_limit")}: must be > 0, got {effort_limit!r}')
     return Joint(
         name=name,
         joint_type=joint_type,
         axis=_frozen(axis / norm),
-        origin_xyz=_frozen(reader.get_vector(f'{name}.origin_xyz', (0.0, 0.0, 0.0))),
-        origin_rpy=_frozen(reader.get_vector(f'{name}.origin_rpy', (0.0, 0.0, 0.0))),
+        origin_xyz=_frozen(check_vector(origin_xyz, where('origin_xyz'))),
+        origin_rpy=_frozen(check_vector(origin_rpy, where('origin_rpy'))),
         mass=mass,
-        com=_frozen(reader.get_vector(f'{name}.com', (0.0, 0.0, 0.0))),
+        com=_frozen(check_vector(com, where('com'))),
         inertia=_frozen(inertia),
         effort_limit=effort_limit,
     )
+
+
+def make_model(joints, gravity=DEFAULT_GRAVITY, source: str = '<values>') -> RobotModel:
+    """
+    Return a validated :class:`RobotModel` of joints made by :func:`make_joint`.
+
+    :param joints: the joints, base to tip.
+    :param gravity: gravity in the base frame [m/s^2].
+    :param source: what to call the values in error messages.
+    :return: the model.
+    :raises ConfigError: for invalid or duplicate joint names or a bad gravity vector.
+    """
+    check_joint_names([joint.name for joint in joints], f'{source}: joints')
+    return RobotModel(joints=tuple(joints), gravity=_frozen(check_gravity(
+        gravity, f'{source}: gravity')), source=source)
+
+
+def model_from_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'):
+    """
+    Build and validate a robot model from its parameters.
+
+    :param parameters: ``joints``, ``gravity`` and one map per joint (``type``, ``axis``,
+        ``inertia: {izz: ...}``, ...), nested as in a robot file or flat with dotted names
+        (``joint2.inertia.izz``); the output of :func:`model_to_parameters` in either form.
+        Every key must be a model parameter: node options are not (see
+        :func:`inverse_dynamics.params_file.model_parameters`).
+    :param source: what to call the parameters in error messages (usually a file name).
+    :return: a :class:`RobotModel`.
+    :raises ConfigError: naming the source and the parameter, with expected and actual value.
+    """
+    flat = flatten_parameters(parameters)
+    names = check_joint_names(flat.get('joints'), f'{source}: joints')
+    known = set(RESERVED_NAMES)
+    for name in names:
+        known.update(f'{name}.{key}' for key in _JOINT_KEY_NAMES)
+    for key in sorted(flat):
+        if key not in known:
+            if key.split('.', 1)[0] in names:
+                raise ConfigError(f'{source}: {key}: unknown parameter; a joint takes '
+                                  f'{", ".join(_PLAIN_JOINT_KEY_NAMES)} and '
+                                  f'inertia.{{{",".join(INERTIA_KEYS)}}}')
+            raise ConfigError(f'{source}: {key}: unknown parameter (not a joint listed in '
+                              f'joints: {", ".join(names)})')
+    joints = []
+    for name in names:
+        values = {}
+        for key in JOINT_KEYS:
+            dotted = f'{name}.{key.name}'
+            if dotted in flat:
+                values[key.name] = flat[dotted]
+            elif key.default is None:
+                raise ConfigError(f'{source}: {dotted}: missing (required)')
+        inertia = {key: values.pop(f'inertia.{key}') for key in INERTIA_KEYS
+                   if f'inertia.{key}' in values}
+        joints.append(make_joint(name, inertia=inertia, source=source,
+                                 joint_type=values.pop('type'), **values))
+    return make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source)
+
+
+def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
+    """
+    Return the nested parameters that describe ``model`` (full precision).
+
+    :func:`model_from_parameters` reads them back to an equal model.
+
+    :param model: the model.
+    :return: nested dictionaries of plain Python values (the ``ros__parameters`` content),
+        ready for ``yaml.safe_dump`` or :func:`inverse_dynamics.params_file.format_parameter_file`.
+    """
+    tree = {'joints': list(model.joint_names), 'gravity': model.gravity.tolist()}
+    for joint in model.joints:
+        entry = {
+            'type': joint.joint_type,
+            'axis': joint.axis.tolist(),
+            'origin_xyz': joint.origin_xyz.tolist(),
+            'origin_rpy': joint.origin_rpy.tolist(),
+            'mass': joint.mass,
+            'com': joint.com.tolist(),
+            'inertia': inertia_entries(joint.inertia),
+        }
+        if math.isfinite(joint.effort_limit):
+            entry['effort_limit'] = joint.effort_limit
+        tree[joint.name] = entry
+    return tree
 
 
 def model_warnings(model: RobotModel):
@@ -341,104 +478,3 @@ def model_warnings(model: RobotModel):
     return [f'{model.source}: inertia of {", ".join(doubtful)}: principal moments violate the '
             'triangle inequality, so no rigid body has them (exact only for rotation about '
             'one principal axis)']
-
-
-def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
-    """
-    Return nested parameter maps as dotted names, the way ROS 2 reads a parameter file.
-
-    :param tree: nested dictionaries (the content of ``ros__parameters``).
-    :param prefix: name prefix for the recursion.
-    :return: a flat dictionary.
-    """
-    flat = {}
-    for key, value in tree.items():
-        name = f'{prefix}{key}'
-        if isinstance(value, Mapping):
-            flat.update(flatten_parameters(value, name + '.'))
-        else:
-            flat[name] = value
-    return flat
-
-
-def _matches_node(key: str, node_name: str) -> bool:
-    return key in ('/**', node_name, '/' + node_name) or (
-        key.startswith('/') and key.rsplit('/', 1)[-1] == node_name)
-
-
-def load_parameters_file(path, node_name: str = NODE_NAME) -> Dict[str, Any]:
-    """
-    Read the node's flat parameters from a ROS 2 parameter YAML file.
-
-    Entries for ``/**``, ``inverse_dynamics``, ``/inverse_dynamics`` or ``/<namespace>/
-    inverse_dynamics`` apply, in file order (later ones win); other nodes' entries are skipped.
-
-    :param path: the file.
-    :param node_name: the node whose parameters to read.
-    :return: dotted parameter names to values.
-    :raises ConfigError: if the file cannot be read or has no entry for the node.
-    """
-    name = os.fspath(path)
-    try:
-        with open(name, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except OSError as error:
-        raise ConfigError(f'{name}: cannot read: {error.strerror}') from error
-    except yaml.YAMLError as error:
-        raise ConfigError(f'{name}: not valid YAML: {error}'.replace('\n', ' ')) from error
-    if not isinstance(document, dict):
-        raise ConfigError(f'{name}: must be a ROS 2 parameter file (a map of node names), '
-                          f'got {type(document).__name__}')
-    flat = {}
-    for key, entry in document.items():
-        if not _matches_node(str(key), node_name):
-            continue
-        if not isinstance(entry, dict) or set(entry) != {'ros__parameters'}:
-            raise ConfigError(f'{name}: {key}: must hold exactly one key, ros__parameters')
-        parameters = entry['ros__parameters']
-        if not isinstance(parameters, dict):
-            raise ConfigError(f'{name}: {key}.ros__parameters: must be a map, '
-                              f'got {parameters!r}')
-        flat.update(flatten_parameters(parameters))
-    if not flat:
-        raise ConfigError(f'{name}: no parameters for node {node_name!r} (expected a top-level '
-                          f'key {node_name!r} or "/**" holding ros__parameters)')
-    return flat
-
-
-def load_model(path, node_name: str = NODE_NAME) -> RobotModel:
-    """
-    Load and validate the robot model of a ROS 2 parameter YAML file.
-
-    :param path: the file.
-    :param node_name: the node whose parameters to read.
-    :return: a :class:`RobotModel`.
-    :raises ConfigError: naming the file and the parameter.
-    """
-    return model_from_parameters(load_parameters_file(path, node_name),
-                                 source=os.fspath(path))
-
-
-def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
-    """
-    Return the nested ``ros__parameters`` content that describes ``model`` (full precision).
-
-    :param model: the model.
-    :return: nested dictionaries of plain Python values, ready for ``yaml.safe_dump``.
-    """
-    tree = {'joints': list(model.joint_names), 'gravity': model.gravity.tolist()}
-    for joint in model.joints:
-        entry = {
-            'type': joint.joint_type,
-            'axis': joint.axis.tolist(),
-            'origin_xyz': joint.origin_xyz.tolist(),
-            'origin_rpy': joint.origin_rpy.tolist(),
-            'mass': joint.mass,
-            'com': joint.com.tolist(),
-            'inertia': {key: float(joint.inertia[row, col]) for key, (row, col) in zip(
-                INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))},
-        }
-        if math.isfinite(joint.effort_limit):
-            entry['effort_limit'] = joint.effort_limit
-        tree[joint.name] = entry
-    return tree

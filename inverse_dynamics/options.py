@@ -18,12 +18,14 @@ The node's own parameters (modes and switches), declared here so that ROS-free c
 The robot model parameters (``joints``, ``gravity``, one map per joint) live in
 :mod:`inverse_dynamics.model`; this module lists the node's behaviour parameters, which may share
 the same parameter file. The node declares exactly these, with these types, defaults and
-descriptions, and the model loader skips them, so both read one file the same way.
+descriptions, and :mod:`inverse_dynamics.params_file` tells them apart from the model's, so
+that the node and the tools read one file the same way.
 """
 
 from dataclasses import dataclass
-import math
 from typing import Any, Optional, Tuple
+
+from inverse_dynamics.model import check_number
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ class NodeOption:
 
     def check(self, value):
         """
-        Return ``value`` converted to the option's type, or raise ``ValueError``.
+        Return ``value`` converted to the option's type, or raise ``ValueError`` naming it.
 
         :param value: the value to check (a ROS parameter value or a YAML scalar).
         :return: the value as ``bool``, ``float`` or ``str``, like the default.
@@ -53,13 +55,7 @@ class NodeOption:
                 raise ValueError(f'{self.name}: must be a bool, got {value!r}')
             return value
         if kind is float:
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f'{self.name}: must be a number, got {value!r}')
-            value = float(value)
-            if not math.isfinite(value):
-                raise ValueError(f'{self.name}: must be finite, got {value!r}')
-            if self.minimum is not None and value < self.minimum:
-                raise ValueError(f'{self.name}: must be >= {self.minimum}, got {value!r}')
+            value = check_number(value, self.name, minimum=self.minimum, limit=None)
             if self.maximum is not None and value > self.maximum:
                 raise ValueError(f'{self.name}: must be <= {self.maximum}, got {value!r}')
             if self.smallest_nonzero is not None and 0.0 < value < self.smallest_nonzero:

@@ -49,8 +49,9 @@ from typing import Dict, List, Optional, Tuple
 from xml.etree import ElementTree
 
 from inverse_dynamics.model import (
-    ConfigError, DEFAULT_GRAVITY, flatten_parameters, INERTIA_KEYS, inertia_matrix,
-    JOINT_NAME_PATTERN, model_from_parameters, PSD_TOLERANCE, RobotModel, rpy_to_matrix)
+    check_gravity, check_inertia, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS,
+    inertia_matrix, JOINT_NAME_PATTERN, make_joint, make_model, model_to_parameters, RobotModel,
+    rpy_to_matrix)
 import numpy as np
 
 MOVABLE_TYPES = ('revolute', 'continuous', 'prismatic')
@@ -142,8 +143,7 @@ class _Body:
 @dataclass(frozen=True)
 class _UrdfLink:
     name: str
-    body: Optional[_Body]
-    body_pose: _Pose = field(default_factory=_Pose)  # inertial frame in the link frame
+    inertial: Optional[ElementTree.Element]  # read (and checked) only if it enters the model
 
 
 @dataclass(frozen=True)
@@ -172,7 +172,7 @@ class _Parser:
             value = float(text)
         except (TypeError, ValueError):
             raise self.error(where, f'{what}: expected a number, got {text!r}') from None
-        if not math.isfinite(value):
+        if not math.isfinite(value):  # the message quotes the text as written
             raise self.error(where, f'{what}: must be finite, got {text!r}')
         return value
 
@@ -184,8 +184,9 @@ class _Parser:
             values = ()
         if len(values) != 3:
             raise self.error(where, f'{what}: expected 3 numbers, got {text!r}')
-        if not all(math.isfinite(value) for value in values):
-            raise self.error(where, f'{what}: must be finite, got {text!r}')
+        for value in values:
+            if not math.isfinite(value):
+                raise self.error(where, f'{what}: must be finite, got {text!r}')
         return values
 
     def single(self, element, tag: str, where: str, required: bool = False):
@@ -215,10 +216,14 @@ class _Parser:
         return name
 
     def link(self, element, name: str) -> _UrdfLink:
-        where = f'link {name!r}'
-        inertial = self.single(element, 'inertial', where)
-        if inertial is None:
-            return _UrdfLink(name, None)
+        return _UrdfLink(name, self.single(element, 'inertial', f'link {name!r}'))
+
+    def body(self, link: _UrdfLink) -> Tuple[Optional[_Body], _Pose]:
+        """Return a link's body and the pose of its inertial frame in the link frame."""
+        if link.inertial is None:
+            return None, _Pose()
+        where = f'link {link.name!r}'
+        inertial = link.inertial
         mass_element = self.single(inertial, 'mass', f'{where}: inertial', required=True)
         mass = self.number(mass_element.get('value'), where, 'inertial mass value')
         if mass < 0.0:
@@ -230,14 +235,10 @@ class _Parser:
                 raise self.error(where, f'inertial inertia: missing the {key} attribute '
                                         f'(it needs {", ".join(INERTIA_KEYS)})')
             entries.append(self.number(inertia_element.get(key), where, f'inertial inertia {key}'))
-        inertia = inertia_matrix(*entries)
-        eigenvalues = np.linalg.eigvalsh(inertia)
-        if eigenvalues.min() < -PSD_TOLERANCE * max(1.0, float(np.abs(inertia).max())):
-            raise self.error(where, f'inertial inertia: must be positive semi-definite, got '
-                                    f'eigenvalues {eigenvalues.tolist()}')
+        inertia = check_inertia(inertia_matrix(*entries),
+                                f'{self.source}: {where}: inertial inertia')
         origin = self.origin(inertial, f'{where}: inertial')
-        body = _Body(mass, np.array(origin.xyz), inertia)
-        return _UrdfLink(name, body, _Pose(origin.pose.rotation))
+        return _Body(mass, np.array(origin.xyz), inertia), _Pose(origin.pose.rotation)
 
     def joint(self, element, name: str) -> _UrdfJoint:
         where = f'joint {name!r}'
@@ -437,18 +438,6 @@ def _floats(values) -> List[float]:
     return [float(value) for value in values]
 
 
-def _check_gravity(gravity, source: str) -> List[float]:
-    try:
-        if isinstance(gravity, (str, bytes)):
-            raise TypeError('a string is not a vector')
-        values = [float(value) for value in gravity]
-    except (TypeError, ValueError):
-        raise ConfigError(f'{source}: gravity: expected 3 numbers, got {gravity!r}') from None
-    if len(values) != 3 or not all(math.isfinite(value) for value in values):
-        raise ConfigError(f'{source}: gravity: expected 3 finite numbers, got {gravity!r}')
-    return values
-
-
 def _locked_position(tree: _Tree, joint: _UrdfJoint, chain_names) -> float:
     """Return where a movable joint off the chain is locked: 0, or a mimic joint's position."""
     steps = []  # (multiplier, offset) of each mimic link, from this joint up to its leaders
@@ -496,13 +485,15 @@ def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
     while stack:
         link_name, owner, pose = stack.pop()
         link = tree.links[link_name]
-        if link.body is not None and not link.body.is_empty:
-            if owner < 0:
+        if owner < 0:
+            if link.inertial is not None:
                 assembly.on_base.append(link_name)
-            else:
-                tensor_pose = pose.then(link.body_pose)
-                assembly.bodies[owner].append(_Body(link.body.mass, pose.point(link.body.com),
-                                                    tensor_pose.tensor(link.body.inertia)))
+        else:
+            body, body_pose = tree.parser.body(link)
+            if body is not None and not body.is_empty:
+                tensor_pose = pose.then(body_pose)
+                assembly.bodies[owner].append(_Body(body.mass, pose.point(body.com),
+                                                    tensor_pose.tensor(body.inertia)))
                 if link_name != chain[owner].child:
                     assembly.carried[owner].append(link_name)
         below = []
@@ -527,8 +518,8 @@ def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
     return assembly
 
 
-def _joint_entry(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]) -> dict:
-    """Return the parameter map of one chain joint and the body it carries."""
+def _chain_joint(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]):
+    """Return the model joint of one chain joint and the body it carries."""
     xyz, rpy = origin
     body = _merge(bodies)
     if body.mass == 0.0:
@@ -538,19 +529,11 @@ def _joint_entry(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]) ->
                 'to it) has mass 0 but a non-zero inertia, which the model cannot hold: give '
                 'the link a mass or a zero inertia')
         body = _Body(0.0, np.zeros(3), np.zeros((3, 3)))  # the CoM of nothing: anywhere
-    entry = {
-        'type': 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
-        'axis': _floats(joint.axis),
-        'origin_xyz': _floats(xyz),
-        'origin_rpy': _floats(rpy),
-        'mass': float(body.mass),
-        'com': _floats(body.com),
-        'inertia': {key: float(body.inertia[row, col]) for key, (row, col) in zip(
-            INERTIA_KEYS, ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)))},
-    }
-    if math.isfinite(joint.effort_limit):
-        entry['effort_limit'] = float(joint.effort_limit)
-    return entry
+    return make_joint(
+        joint.name, 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
+        axis=_floats(joint.axis), origin_xyz=_floats(xyz), origin_rpy=_floats(rpy),
+        mass=float(body.mass), com=_floats(body.com), inertia=body.inertia,
+        effort_limit=joint.effort_limit, source=tree.source)
 
 
 def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
@@ -570,10 +553,10 @@ def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
                                            'ROS parameter name)')
 
 
-def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
-                         gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
+def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
+                 gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
     """
-    Convert the serial chain of a URDF into the nested ``ros__parameters`` of this package.
+    Convert the serial chain of a URDF into a robot model, and say what the conversion did.
 
     :param xml: the URDF document (``str``, or ``bytes`` as read from a file).
     :param base_link: first link of the chain (``None`` or empty: the URDF's root link).
@@ -581,12 +564,12 @@ def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optiona
         path below the base; several movable paths are an error that lists the candidates).
     :param gravity: gravitational acceleration in the base link's frame [m/s^2].
     :param source: what to call the document in messages (a file name).
-    :return: ``(parameters, notes)``: the nested parameter map (the format of
-        :func:`inverse_dynamics.model.model_to_parameters`) and human-readable notes on what
-        the conversion did (chain, merged bodies, locked joints), for a header comment or log.
+    :return: ``(model, notes)``: the :class:`~inverse_dynamics.model.RobotModel`, validated by
+        the same checks as a parameter file, and human-readable notes on what the conversion
+        did (chain, merged bodies, locked joints), for a header comment or a log.
     :raises ConfigError: naming the source and the URDF element.
     """
-    gravity = _check_gravity(gravity, source)
+    gravity = check_gravity(gravity, f'{source}: gravity')
     tree = _Tree(xml, source)
     base = tree.check_link(base_link, 'base link') if base_link else tree.root
     tip = tree.check_link(tip_link, 'tip link') if tip_link else tree.default_tip(base)
@@ -599,13 +582,11 @@ def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optiona
                           f'{tip!r}')
     _check_chain(tree, chain)
     assembly = _assemble(tree, base, chain)
+    model = make_model([_chain_joint(tree, joint, assembly.origins[index],
+                                     assembly.bodies[index])
+                        for index, joint in enumerate(chain)], gravity, source)
 
-    names = [joint.name for joint in chain]
-    parameters = {'joints': names, 'gravity': _floats(gravity)}
-    for index, joint in enumerate(chain):
-        parameters[joint.name] = _joint_entry(tree, joint, assembly.origins[index],
-                                              assembly.bodies[index])
-
+    names = model.joint_names
     notes = [f'chain: {base} -> {tip}, {len(chain)} joints ({", ".join(names)})']
     last = max(index for index, joint in enumerate(path) if joint.joint_type != 'fixed')
     folded = [joint.name for joint in path[:last] if joint.joint_type == 'fixed']
@@ -626,26 +607,39 @@ def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optiona
                      f'above them): {", ".join(described)}')
     if assembly.on_base:
         notes.append('bodies fixed to the base, no effect on the efforts: '
-                     f'{", ".join(assembly.on_base)}')
+                     f'{", ".join(assembly.on_base)} (their inertials are not read or checked)')
     outside = len(tree.links) - len(tree.subtree(base))
     if outside:
         notes.append(f'{outside} links outside the subtree of base link {base} are ignored')
-    return parameters, notes
+    return model, notes
+
+
+def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
+                         gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
+    """
+    Convert the serial chain of a URDF into the nested ``ros__parameters`` of this package.
+
+    The arguments are those of :func:`convert_urdf`.
+
+    :return: ``(parameters, notes)``: the nested parameter map of the model
+        (:func:`inverse_dynamics.model.model_to_parameters`) and the conversion notes.
+    :raises ConfigError: naming the source and the URDF element.
+    """
+    model, notes = convert_urdf(xml, base_link, tip_link, gravity, source)
+    return model_to_parameters(model), notes
 
 
 def model_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
                     gravity=DEFAULT_GRAVITY, source: str = '<urdf>') -> RobotModel:
     """
-    Build a validated robot model from the serial chain of a URDF.
+    Build a validated robot model from the serial chain of a URDF (see :func:`convert_urdf`).
 
     :param xml: the URDF document (``str``, or ``bytes`` as read from a file).
     :param base_link: first link of the chain (``None`` or empty: the URDF's root link).
     :param tip_link: last link of the chain (``None`` or empty: the single movable path's end).
     :param gravity: gravitational acceleration in the base link's frame [m/s^2].
     :param source: what to call the document in messages (a file name).
-    :return: a :class:`inverse_dynamics.model.RobotModel`, validated by the same code as a
-        parameter file (:func:`inverse_dynamics.model.model_from_parameters`).
+    :return: a :class:`inverse_dynamics.model.RobotModel`.
     :raises ConfigError: naming the source and the URDF element or parameter.
     """
-    parameters, _ = parameters_from_urdf(xml, base_link, tip_link, gravity, source)
-    return model_from_parameters(flatten_parameters(parameters), source)
+    return convert_urdf(xml, base_link, tip_link, gravity, source)[0]

@@ -23,7 +23,6 @@ t = 0 with the document's printed tau, and stops the node with SIGINT. ``make de
 """
 
 import argparse
-import math
 import os
 from pathlib import Path
 import signal
@@ -33,15 +32,17 @@ import time
 
 import rclpy
 from sensor_msgs.msg import JointState
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'seed_robot.yaml'
 JOINTS = [f'joint{index}' for index in range(1, 7)]
-SEED_Q = [math.radians(50), math.radians(30), 0.15, math.radians(90), math.radians(-30),
-          math.radians(10)]
-SEED_QD = [0.2, 0.3, 0.0, 0.0, 0.0, 0.0]
-SEED_QDD = [0.10, 0.15, 0.10, 0.07, 0.06, 0.12]
-SEED_TAU = [7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010]
+# The seed document's state and printed torques (the tests read the same file).
+_SEED_CASE = yaml.safe_load((ROOT / 'test' / 'seed_case.yaml').read_text())
+SEED_Q = _SEED_CASE['position']
+SEED_QD = _SEED_CASE['velocity']
+SEED_QDD = _SEED_CASE['acceleration']
+SEED_TAU = _SEED_CASE['printed']['tau']
 PERIOD = 0.05
 STEPS = range(-5, 6)
 

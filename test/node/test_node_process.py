@@ -19,15 +19,16 @@ from pathlib import Path
 import signal
 import subprocess
 
-from conftest import console_script, Probe, unique_namespace
 from inverse_dynamics import inverse_dynamics, load_model
+from inverse_dynamics.testing import Probe, unique_namespace
+from node_support import joint_state
 import numpy as np
 import pytest
-from test_node import joint_state, Q, QD, SEED_C_QD_PLUS_G
+from seed_case import C_QD_PLUS_G as SEED_C_QD_PLUS_G, CONFIG, Q, QD
+from support import console_script
 import yaml
 
 pytestmark = pytest.mark.dds
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
 START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
 
 
@@ -36,7 +37,7 @@ class NodeProcess:
     ``inverse_dynamics_node`` in a subprocess, its output in files.
 
     Its topics are remapped into a namespace of this test alone; the node keeps its name and
-    namespace, so the parameter files' ``inverse_dynamics:`` key still applies to it.
+    namespace (the shipped files' ``/**`` key would reach it anyway).
     """
 
     def __init__(self, tmp_path: Path, *ros_arguments: str):
@@ -48,7 +49,8 @@ class NodeProcess:
             remaps += ['-r', f'{topic}:={self.namespace}/{topic}']
         command = [console_script('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
         with open(self.stdout_path, 'wb') as stdout, open(self.stderr_path, 'wb') as stderr:
-            # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID (conftest).
+            # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID
+            # (node/conftest.py).
             self.process = subprocess.Popen(command, stdout=stdout, stderr=stderr,
                                             env=dict(os.environ))
 
@@ -87,7 +89,7 @@ def test_console_script_answers_and_stops_cleanly(ros, node_process, stop_signal
     try:
         torques, commands = probe.connect(joint_state(), timeout=START_TIMEOUT)
     finally:
-        probe.destroy(ros)
+        probe.destroy()
     # Stamps repeat while connecting, so the acceleration is zero: tau = C qd + g.
     np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
     np.testing.assert_allclose(commands.data, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
@@ -102,17 +104,17 @@ def test_default_robot_without_parameter_file(ros, node_process):
     try:
         torques, _ = probe.connect(joint_state(), timeout=START_TIMEOUT)
     finally:
-        probe.destroy(ros)
+        probe.destroy()
     np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
     process.process.send_signal(signal.SIGINT)
     assert process.wait() == 0
-    assert 'using the embedded default robot' in process.output
+    assert 'no --params-file and no joints parameter: using the default robot' in process.output
     assert 'seed_robot.yaml' in process.output
 
 
-def _write_parameters(path: Path, key='inverse_dynamics', **changes) -> Path:
+def _write_parameters(path: Path, key='/**', **changes) -> Path:
     document = yaml.safe_load((CONFIG / 'seed_robot.yaml').read_text())
-    parameters = document.pop('inverse_dynamics')['ros__parameters']
+    parameters = document.pop('/**')['ros__parameters']
     for dotted, value in changes.items():
         joint, name = dotted.split('.')
         parameters[joint][name] = value
@@ -127,23 +129,25 @@ def test_parameter_file_is_the_model(ros, tmp_path, node_process):
     try:
         torques, _ = probe.connect(joint_state(), timeout=START_TIMEOUT)
     finally:
-        probe.destroy(ros)
+        probe.destroy()
     expected = inverse_dynamics(load_model(changed), Q, QD, np.zeros(6))
     assert abs(expected[0] - SEED_C_QD_PLUS_G[0]) > 0.1
     np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=1e-9)
     process.process.send_signal(signal.SIGINT)
     assert process.wait() == 0
-    assert 'embedded default' not in process.output
+    assert 'default robot' not in process.output
 
 
 def test_parameter_file_for_another_node_name_is_an_error(tmp_path, node_process):
     # The plain node-name key does not apply to a namespaced node; the node says so instead of
-    # quietly running the default robot.
-    process = node_process('--params-file', str(CONFIG / 'seed_robot.yaml'),
-                           '-r', '__ns:=/elsewhere')
+    # quietly running the default robot, even when a -p override reaches the node.
+    plain = _write_parameters(tmp_path / 'plain_key.yaml', key='inverse_dynamics')
+    process = node_process('--params-file', str(plain), '-r', '__ns:=/elsewhere',
+                           '-p', 'acceleration_source:=zero')
     assert process.wait() != 0
     stderr = process.stderr_path.read_text()
-    assert 'no parameter applies to node /elsewhere/inverse_dynamics' in stderr
+    assert 'no entry applies to node /elsewhere/inverse_dynamics' in stderr
+    assert 'top-level keys: inverse_dynamics' in stderr
     assert '/**/inverse_dynamics' in stderr
     assert 'Traceback' not in process.output
 

@@ -14,8 +14,8 @@
 
 """model_source robot_description: the model comes from a URDF on the robot_description topic."""
 
-from conftest import wait_for
-from inverse_dynamics import inverse_dynamics
+from inverse_dynamics import inverse_dynamics, model_to_parameters
+from inverse_dynamics.testing import wait_for
 from inverse_dynamics.urdf import model_from_urdf
 import numpy as np
 import pytest
@@ -137,7 +137,7 @@ def test_robot_description_model_replaces_and_keeps(make_node):
     assert wait_for(lambda: node.model is not None)
     expected = model_from_urdf(arm(), None, None, gravity=GRAVITY, source='robot_description')
     assert node.model.joint_names == ('shoulder', 'slide', 'wrist')
-    np.testing.assert_array_equal(node.model.packed, expected.packed)
+    assert model_to_parameters(node.model) == model_to_parameters(expected)
     torques, commands = probe.connect(joint_state())
     assert tuple(torques.name) == expected.joint_names
     np.testing.assert_allclose(torques.effort, expected_efforts(expected), rtol=0, atol=1e-9)
@@ -178,19 +178,13 @@ def test_robot_description_model_replaces_and_keeps(make_node):
 
 
 def test_latched_description_reaches_a_late_node(ros):
-    from conftest import Probe, unique_namespace
-    from inverse_dynamics.node import InverseDynamicsNode
-    from rclpy.parameter import Parameter
+    from inverse_dynamics.testing import Probe, start_node, unique_namespace
 
     namespace = unique_namespace()
     probe = Probe(ros, namespace)
     try:
         description_publisher(probe)(arm())
-        node = InverseDynamicsNode(
-            context=ros.context, namespace=namespace,
-            parameter_overrides=[Parameter(name, value=value)
-                                 for name, value in PARAMETERS.items()])
-        ros.executor.add_node(node)
+        node = start_node(ros, PARAMETERS, namespace=namespace)
         try:
             assert wait_for(lambda: node.model is not None)
             torques, _ = probe.connect(joint_state())
@@ -198,10 +192,9 @@ def test_latched_description_reaches_a_late_node(ros):
             np.testing.assert_allclose(torques.effort, expected_efforts(expected), rtol=0,
                                        atol=1e-9)
         finally:
-            ros.executor.remove_node(node)
-            node.destroy_node()
+            ros.remove(node)
     finally:
-        probe.destroy(ros)
+        probe.destroy()
 
 
 @pytest.mark.parametrize('gravity', [[0.0, 0.0], [0.0, float('nan'), 0.0], '123'])

@@ -20,13 +20,13 @@ import signal
 import subprocess
 import sys
 
-from conftest import unique_namespace
+from inverse_dynamics.testing import unique_namespace
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_demo_reproduces_the_seed_tau_and_stops_the_node_cleanly():
-    # conftest.py has put ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_DOMAIN_ID in the
+    # node/conftest.py has put ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and ROS_DOMAIN_ID in the
     # environment that the demo and its node inherit; a namespace of its own keeps other runs
     # on the same domain off its topics.
     process = subprocess.Popen(

@@ -15,13 +15,13 @@
 """Config validation: one table of malformed inputs, each with the message it must give."""
 
 import copy
-from pathlib import Path
 
 from inverse_dynamics import (
     ConfigError,
     inverse_dynamics,
     load_model,
     load_parameters_file,
+    model_from_node_parameters,
     model_from_parameters,
     model_to_parameters,
     model_warnings,
@@ -29,9 +29,8 @@ from inverse_dynamics import (
 from inverse_dynamics.model import flatten_parameters
 import numpy as np
 import pytest
+from support import CONFIG
 import yaml
-
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
 
 VALID = {
     'joints': ['shoulder', 'slide'],
@@ -118,8 +117,9 @@ MALFORMED = [
 @pytest.mark.parametrize('tree, message', [case[1:] for case in MALFORMED],
                          ids=[case[0] for case in MALFORMED])
 def test_malformed_config_is_rejected_with_its_message(tree, message):
+    # as a robot file gives them to the node and the tools
     with pytest.raises(ConfigError) as raised:
-        model_from_parameters(flatten_parameters(tree), 'bad.yaml')
+        model_from_node_parameters(flatten_parameters(tree), 'bad.yaml')
     text = str(raised.value)
     assert message in text
     assert text.startswith('bad.yaml: ')
@@ -156,7 +156,7 @@ def test_model_arrays_are_immutable():
     with pytest.raises(ValueError):
         model.joints[0].com[0] = 1.0
     with pytest.raises(ValueError):
-        model.packed[0, 0] = 1.0
+        model.joints[1].inertia[2, 2] = 1.0
     with pytest.raises(AttributeError):
         model.gravity = np.zeros(3)
 
@@ -165,7 +165,10 @@ def test_node_options_and_ros_parameters_are_not_model_keys():
     parameters = flatten_parameters(VALID)
     parameters.update({'acceleration_source': 'zero', 'use_sim_time': False,
                        'qos_overrides./joint_states.subscription.depth': 5})
-    assert model_from_parameters(parameters).dof == 2
+    assert model_from_node_parameters(parameters).dof == 2
+    # The model alone knows no node options: to it they are unknown keys.
+    with pytest.raises(ConfigError, match='acceleration_source: unknown parameter'):
+        model_from_parameters(parameters)
 
 
 def test_triangle_inequality_violation_is_a_warning_not_an_error():

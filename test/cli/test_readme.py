@@ -21,12 +21,12 @@ import re
 import shlex
 import subprocess
 
-from conftest import console_script
-from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS
+from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS, TOP_LEVEL_KEYS
 from inverse_dynamics.options import NODE_OPTIONS
 import pytest
+from support import console_script
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 README = (ROOT / 'README.md').read_text()
 BLOCKS = re.findall(r'```[a-z]*\n(.*?)```', README, flags=re.S)
 
@@ -72,7 +72,9 @@ def test_every_node_parameter_is_documented_with_its_type_and_default(option):
         assert default.strip("'") == option.default
 
 
-@pytest.mark.parametrize('key', [f'<joint>.{key}' for key in JOINT_KEYS] + ['joints', 'gravity'])
+@pytest.mark.parametrize('key', [f'<joint>.{key.name}' for key in JOINT_KEYS
+                                 if not key.name.startswith('inertia.')]
+                         + [key.name for key in TOP_LEVEL_KEYS])
 def test_every_model_key_has_a_row_in_the_file_format_table(key):
     assert re.search(rf'^\| `{re.escape(key)}` \|', README, flags=re.M), key
 

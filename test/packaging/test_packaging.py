@@ -33,14 +33,14 @@ import time
 
 import numpy as np
 import pytest
+import seed_case
 
 pytestmark = pytest.mark.dds
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'inverse_dynamics'
 EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params')
-SEED_POSITION = ('0.8726646259971648,0.5235987755982988,0.15,1.5707963267948966,'
-                 '-0.5235987755982988,0.17453292519943295')
-SEED_C_QD_PLUS_G = [7.43097914, 3.54741634, 0.0, 0.0, 0.0, 0.0]
+SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
+SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
 
 
@@ -63,14 +63,17 @@ def _environment(python_path: Path) -> dict:
     env = dict(os.environ)
     env['PYTHONPATH'] = str(python_path)
     env.pop('AMENT_PREFIX_PATH', None)
+    # The node is started: DDS stays on this machine, on make test's domain or one of its own.
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('ROS_DOMAIN_ID', str(11 + os.getpid() % 9))
     return env
 
 
 def _check_compute_torques(program: Path, parameters_file: Path, env: dict):
     result = _run([program, '--params-file', parameters_file, f'--position={SEED_POSITION}',
-                   '--velocity=0.2,0.3,0,0,0,0', '--json'], env=env)
+                   f'--velocity={SEED_VELOCITY}', '--json'], env=env)
     output = json.loads(result.stdout)
-    np.testing.assert_allclose(output['tau'], SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(output['tau'], seed_case.C_QD_PLUS_G, rtol=0, atol=1e-8)
     _run([program, '--help'], env=env)
 
 
@@ -109,7 +112,7 @@ def _check_node_finds_default_robot(program: Path, share: Path, env: dict):
             process.wait()
     output = ''.join(lines)
     assert process.returncode == 0, output
-    assert f'using the embedded default robot {share / "config" / "seed_robot.yaml"}' in output
+    assert f'using the default robot {share / "config" / "seed_robot.yaml"}' in output
 
 
 def test_colcon_build_layout(tmp_path):

@@ -22,23 +22,24 @@ from pathlib import Path
 import subprocess
 import sys
 
-from conftest import console_script
-from inverse_dynamics.dynamics import inverse_dynamics
-from inverse_dynamics.model import (
-    flatten_parameters, load_model, load_parameters_file, model_from_parameters)
+from inverse_dynamics import (
+    inverse_dynamics, load_model, load_parameters_file, model_from_node_parameters)
+from inverse_dynamics.model import flatten_parameters
+from inverse_dynamics.params_file import format_parameter_file
 from inverse_dynamics.urdf import model_from_urdf, parameters_from_urdf
-from inverse_dynamics.urdf_to_params import format_parameter_file, main
+from inverse_dynamics.urdf_to_params import main
 import numpy as np
 import pytest
+from support import console_script, URDF_FIXTURES as FIXTURES
 import yaml
 
-FIXTURES = Path(__file__).parent / 'urdf'
 SCRIPT = console_script('urdf_to_params')
 UR5 = Path(importlib.metadata.distribution('example-robot-data').locate_file(
     'cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'))
-# The tool never starts rclpy, but the rcl check below does: keep DDS on this machine.
-# conftest.py has set ROS_DOMAIN_ID (make test's, or a default of its own)
-ENVIRONMENT = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+# The tool never starts rclpy, but the rcl check below does: keep DDS on this machine, on
+# make test's domain (or one of this process's own).
+ENVIRONMENT = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                   ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID') or str(11 + os.getpid() % 9))
 
 
 def run(*arguments, stdin=None):
@@ -76,8 +77,7 @@ def test_stdout_reloads_with_the_same_torques(tmp_path):
     assert 'converted from the URDF ur5_robot.urdf' in header[0]
     assert str(UR5.parent) not in result.stdout  # the file name only, no machine paths
     assert any('chain: world -> wrist_3_link, 6 joints' in line for line in header)
-    assert result.stdout.splitlines()[len(header):][:2] == [
-        'inverse_dynamics:', '  ros__parameters:']
+    assert result.stdout.splitlines()[len(header):][:2] == ['"/**":', '  ros__parameters:']
 
 
 def test_output_file_gravity_forms_and_notes(tmp_path):
@@ -105,7 +105,7 @@ def test_values_are_exact_and_every_array_element_is_a_float(tmp_path):
     assert run(urdf, '-o', output).returncode == 0
     parameters, _ = parameters_from_urdf(urdf.read_text(encoding='utf-8'))
     assert load_parameters_file(output) == flatten_parameters(parameters)
-    loaded = yaml.safe_load(output.read_text(encoding='utf-8'))['inverse_dynamics']
+    loaded = yaml.safe_load(output.read_text(encoding='utf-8'))['/**']
 
     def walk(value):
         if isinstance(value, dict):
@@ -174,7 +174,7 @@ def test_main_returns_the_exit_code(tmp_path, capsys):
     1e-05, 1.5e+20, -0.0, 0.1 + 0.2, 2.7755575615628914e-17, 123456789.0, -7e-300, 5.0])
 def test_floats_round_trip_as_floats(value):
     text = format_parameter_file({'joints': ['on', 'j'], 'x': [value], 'j': {'mass': value}})
-    loaded = yaml.safe_load(text)['inverse_dynamics']['ros__parameters']
+    loaded = yaml.safe_load(text)['/**']['ros__parameters']
     assert type(loaded['x'][0]) is float and loaded['x'][0] == value
     assert math.copysign(1.0, loaded['j']['mass']) == math.copysign(1.0, value)
     assert loaded['joints'] == ['on', 'j']  # 'on' is a YAML 1.1 boolean unless quoted
@@ -216,7 +216,7 @@ def test_rcl_reads_the_file_with_the_intended_types(tmp_path):
             assert kind == 'DOUBLE', name
     parameters = {name: value for name, (_, value) in typed.items()}
     expected = model_from_urdf((FIXTURES / 'gripper.urdf').read_text(), tip_link='hand')
-    assert_same_torques(model_from_parameters(parameters, 'rcl'), expected)
+    assert_same_torques(model_from_node_parameters(parameters, 'rcl'), expected)
 
 
 def test_joint_names_that_rcl_reads_as_bools_or_numbers_stay_strings(tmp_path):

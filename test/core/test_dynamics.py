@@ -16,7 +16,6 @@
 
 import array
 import math
-from pathlib import Path
 
 from inverse_dynamics import (
     coriolis_matrix,
@@ -27,65 +26,49 @@ from inverse_dynamics import (
     load_parameters_file,
     mass_and_coriolis,
     mass_matrix,
+    model_from_node_parameters,
     model_from_parameters,
 )
-from inverse_dynamics.dynamics import gather_finite, saturated_inverse_dynamics
+from inverse_dynamics.dynamics import gather_finite, prepare
 from inverse_dynamics.model import flatten_parameters, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
+import seed_case
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-
-# SEED_CASE: the state of the seed document (q in rad and m).
-SEED_Q = np.array([math.radians(50), math.radians(30), 0.15,
-                   math.radians(90), math.radians(-30), math.radians(10)])
-SEED_QD = np.array([0.2, 0.3, 0.0, 0.0, 0.0, 0.0])
-SEED_QDD = np.array([0.10, 0.15, 0.10, 0.07, 0.06, 0.12])
-
-# The document's printout (4 decimals).
-SEED_M = np.array([
-    [1.2238, 0.9716, 0, 0.0235, 0.0220, 0.0020],
-    [0.9716, 0.7915, 0, 0.0235, 0.0220, 0.0020],
-    [0, 0, 4.2000, 0, 0, 0],
-    [0.0235, 0.0235, 0, 0.0235, 0.0220, 0.0020],
-    [0.0220, 0.0220, 0, 0.0220, 0.0220, 0.0020],
-    [0.0020, 0.0020, 0, 0.0020, 0.0020, 0.0020]])
-SEED_C = np.zeros((6, 6))
-SEED_C[0, :2] = [-0.0312, -0.0520]
-SEED_C[1, 0] = 0.0208
-SEED_G = np.array([7.4528, 3.5433, 0, 0, 0, 0])
-SEED_TAU = np.array([7.7023, 3.7665, 0.4200, 0.0091, 0.0086, 0.0010])
+# The seed document's case (test/seed_case.yaml).
+SEED_Q, SEED_QD, SEED_QDD = seed_case.Q, seed_case.QD, seed_case.QDD
 
 
 @pytest.fixture(scope='module')
 def seed():
-    return load_model(CONFIG / 'seed_robot.yaml')
+    return load_model(seed_case.SEED_FILE)
 
 
 @pytest.fixture(scope='module')
 def rigid():
-    return load_model(CONFIG / 'seed_robot_rigid.yaml')
+    return load_model(seed_case.RIGID_FILE)
 
 
 def test_seed_matches_the_printed_numbers(seed):
     mass, coriolis = mass_and_coriolis(seed, SEED_Q, SEED_QD)
-    np.testing.assert_allclose(mass, SEED_M, atol=5e-5, rtol=0)
-    np.testing.assert_allclose(coriolis, SEED_C, atol=5e-5, rtol=0)
-    np.testing.assert_allclose(gravity_vector(seed, SEED_Q), SEED_G, atol=5e-5, rtol=0)
-    np.testing.assert_allclose(inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD), SEED_TAU,
-                               atol=5e-5, rtol=0)
+    np.testing.assert_allclose(mass, seed_case.PRINTED_M, atol=5e-5, rtol=0)
+    np.testing.assert_allclose(coriolis, seed_case.PRINTED_C, atol=5e-5, rtol=0)
+    np.testing.assert_allclose(gravity_vector(seed, SEED_Q), seed_case.PRINTED_G, atol=5e-5,
+                               rtol=0)
+    np.testing.assert_allclose(inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD),
+                               seed_case.PRINTED_TAU, atol=5e-5, rtol=0)
 
 
 def test_seed_matches_the_unrounded_values(seed):
     mass = mass_matrix(seed, SEED_Q)
-    assert mass[0, 0] == pytest.approx(1.2237665680, abs=1e-9)
-    assert mass[0, 1] == pytest.approx(0.9716332840, abs=1e-9)
-    np.testing.assert_allclose(gravity_vector(seed, SEED_Q)[:2], [7.4528191353, 3.5432563357],
+    assert mass[0, 0] == pytest.approx(seed_case.M11, abs=1e-9)
+    assert mass[0, 1] == pytest.approx(seed_case.M12, abs=1e-9)
+    np.testing.assert_allclose(gravity_vector(seed, SEED_Q)[:2], seed_case.G12,
                                atol=1e-9, rtol=0)
     np.testing.assert_allclose(
         inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD),
-        [7.7023057847, 3.7665096641, 0.42, 0.00908, 0.0086, 0.001], atol=1e-9, rtol=0)
+        seed_case.TAU, atol=1e-9, rtol=0)
 
 
 def test_seed_coriolis_matches_the_symbolic_christoffel_form(seed):
@@ -102,30 +85,21 @@ def test_seed_coriolis_matches_the_symbolic_christoffel_form(seed):
 
 
 def test_seed_with_vertical_gravity_loads_the_prismatic_joint():
-    parameters = load_parameters_file(CONFIG / 'seed_robot.yaml')
+    parameters = load_parameters_file(seed_case.SEED_FILE)
     parameters['gravity'] = [0.0, 0.0, -9.81]
     model = model_from_parameters(parameters, 'vertical')
-    np.testing.assert_allclose(gravity_vector(model, SEED_Q), [0, 0, -41.202, 0, 0, 0],
-                               atol=1e-12)
+    np.testing.assert_allclose(gravity_vector(model, SEED_Q), seed_case.G_VERTICAL, atol=1e-12)
 
 
 def test_rigid_seed_matches_pinocchio_reference(rigid):
-    np.testing.assert_allclose(mass_matrix(rigid, SEED_Q), [
-        [1.1974, 0.9543, 0, 0.0193, 0.0178, 0.0020],
-        [0.9543, 0.7831, 0, 0.0283, 0.0268, 0.0020],
-        [0, 0, 4.2, 0, 0, 0],
-        [0.0193, 0.0283, 0, 0.0415, 0.0400, 0.0020],
-        [0.0178, 0.0268, 0, 0.0400, 0.0400, 0.0020],
-        [0.0020, 0.0020, 0, 0.0020, 0.0020, 0.0020]], atol=5e-5, rtol=0)
-    np.testing.assert_allclose(
-        gravity_vector(rigid, SEED_Q),
-        [6.20896132, 2.29939852, 0, -1.24385782, -1.24385782, 0], atol=1e-6, rtol=0)
-    np.testing.assert_allclose(
-        inverse_dynamics(rigid, SEED_Q, SEED_QD, SEED_QDD),
-        [6.45077651, 2.52065039, 0.42, -1.21947782, -1.21995782, 0.001], atol=1e-6, rtol=0)
+    np.testing.assert_allclose(mass_matrix(rigid, SEED_Q), seed_case.RIGID_M, atol=5e-5, rtol=0)
+    np.testing.assert_allclose(gravity_vector(rigid, SEED_Q), seed_case.RIGID_G, atol=1e-6,
+                               rtol=0)
+    np.testing.assert_allclose(inverse_dynamics(rigid, SEED_Q, SEED_QD, SEED_QDD),
+                               seed_case.RIGID_TAU, atol=1e-6, rtol=0)
     qd = np.array([0.2, 0.3, 0.1, 0.1, 0.1, 0.1])
     np.testing.assert_allclose(inverse_dynamics(rigid, SEED_Q, qd, SEED_QDD)[:2],
-                               [6.43681405, 2.50884793], atol=1e-6, rtol=0)
+                               seed_case.RIGID_TAU12_MOVING_WRIST, atol=1e-6, rtol=0)
 
 
 def planar_2r_closed_form(q, qd, qdd):
@@ -147,7 +121,7 @@ def planar_2r_closed_form(q, qd, qdd):
 
 
 def test_planar_2r_matches_its_closed_form():
-    model = load_model(CONFIG / 'planar_2r.yaml')
+    model = load_model(seed_case.CONFIG / 'planar_2r.yaml')
     rng = np.random.default_rng(2)
     for _ in range(50):
         q, qd, qdd = rng.uniform(-3, 3, (3, 2))
@@ -353,24 +327,36 @@ def test_gather_finite_reads_array_buffers_by_index():
 def test_saturated_inverse_dynamics_is_the_rnea_clipped_to_the_limits(seed):
     tau = inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD)
     limits = np.array([5.0, np.inf, 0.1, np.inf, 0.005, 1.0])
+    parameters = load_parameters_file(seed_case.SEED_FILE)
+    parameters.update({f'{name}.effort_limit': limit
+                       for name, limit in zip(seed.joint_names, limits) if limit < np.inf})
+    limited = prepare(model_from_node_parameters(parameters))
     out = np.empty(6)
     flags = np.zeros(6, dtype=bool)
-    clipped = saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, SEED_QD, SEED_QDD,
-                                         limits, out, flags)
+    clipped = limited.saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, out, flags)
     assert clipped == 3
     np.testing.assert_array_equal(flags, [True, False, True, False, True, False])
     np.testing.assert_array_equal(out, np.clip(tau, -limits, limits))
     # without limits: exactly the RNEA, flags cleared; zero gravity removes g(q)
-    clipped = saturated_inverse_dynamics(seed.packed, np.zeros(3), SEED_Q, SEED_QD, SEED_QDD,
-                                         np.full(6, np.inf), out, flags)
+    clipped = prepare(seed).saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, out, flags,
+                                                       include_gravity=False)
     assert clipped == 0 and not flags.any()
     np.testing.assert_array_equal(
         out, inverse_dynamics(seed, SEED_Q, SEED_QD, SEED_QDD, include_gravity=False))
     # negative side, and a non-finite input reported as -1
-    assert saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, SEED_QD, -100 * SEED_QDD,
-                                      np.full(6, 1.0), out, flags) > 0
+    ones = prepare(model_from_node_parameters(dict(parameters, **{
+        f'{name}.effort_limit': 1.0 for name in seed.joint_names})))
+    assert ones.saturated_inverse_dynamics(SEED_Q, SEED_QD, -100 * SEED_QDD, out, flags) > 0
     assert out.min() == -1.0
     qd = SEED_QD.copy()
     qd[0] = np.nan
-    assert saturated_inverse_dynamics(seed.packed, seed.gravity, SEED_Q, qd, SEED_QDD,
-                                      limits, out, flags) == -1
+    assert limited.saturated_inverse_dynamics(SEED_Q, qd, SEED_QDD, out, flags) == -1
+
+
+def test_prepared_rows_are_read_only_and_shared_per_model(seed):
+    prepared = prepare(seed)
+    assert prepare(seed) is prepared
+    with pytest.raises(ValueError):
+        prepared._packed[0, 0] = 1.0
+    again = load_model(seed_case.SEED_FILE)
+    assert prepare(again) is not prepared

@@ -15,22 +15,18 @@
 """The compute_torques command line tool, end to end as a subprocess."""
 
 import json
-import math
 from pathlib import Path
 import subprocess
-import sys
 
-from conftest import console_script
 import numpy as np
 import pytest
+import seed_case
+from support import CONFIG, console_script
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-SEED = str(CONFIG / 'seed_robot.yaml')
-POSITION = '--position=' + ','.join(repr(value) for value in (
-    math.radians(50), math.radians(30), 0.15, math.radians(90), math.radians(-30),
-    math.radians(10)))
-VELOCITY = '--velocity=0.2,0.3,0,0,0,0'
-ACCELERATION = '--acceleration=0.10,0.15,0.10,0.07,0.06,0.12'
+SEED = str(seed_case.SEED_FILE)
+POSITION = '--position=' + ','.join(repr(value) for value in seed_case.Q.tolist())
+VELOCITY = '--velocity=' + ','.join(repr(value) for value in seed_case.QD.tolist())
+ACCELERATION = '--acceleration=' + ','.join(repr(value) for value in seed_case.QDD.tolist())
 
 
 def run(*args):
@@ -45,11 +41,10 @@ def test_json_output_at_the_seed_state_gives_the_seed_numbers():
     assert set(output) == {'joint_names', 'M', 'C', 'g', 'tau'}
     assert output['joint_names'] == [f'joint{index}' for index in range(1, 7)]
     assert np.shape(output['M']) == (6, 6)
-    assert output['M'][0][0] == pytest.approx(1.2237665680, abs=1e-9)
-    assert output['C'][0][:2] == pytest.approx([-0.0312, -0.0520], abs=1e-9)
-    assert output['g'][:2] == pytest.approx([7.4528191353, 3.5432563357], abs=1e-9)
-    assert output['tau'] == pytest.approx(
-        [7.7023057847, 3.7665096641, 0.42, 0.00908, 0.0086, 0.001], abs=1e-9)
+    assert output['M'][0][0] == pytest.approx(seed_case.M11, abs=1e-9)
+    assert output['C'][0][:2] == pytest.approx(seed_case.PRINTED_C[0, :2], abs=1e-9)
+    assert output['g'][:2] == pytest.approx(seed_case.G12, abs=1e-9)
+    assert output['tau'] == pytest.approx(seed_case.TAU, abs=1e-9)
 
 
 def test_text_output_is_laid_out_like_the_seed_printout():
@@ -123,18 +118,3 @@ def test_usage_errors_exit_non_zero_without_traceback():
     assert result.returncode == 2
     assert 'the following arguments are required: --params-file' in result.stderr
     assert 'Traceback' not in result.stderr
-
-
-def test_core_and_tools_never_import_ros():
-    code = ('import sys\n'
-            'import inverse_dynamics, inverse_dynamics.compute_torques, inverse_dynamics.options\n'
-            'import inverse_dynamics.dynamics, inverse_dynamics.model\n'
-            'for name in ("inverse_dynamics.urdf", "inverse_dynamics.urdf_to_params"):\n'
-            '    __import__(name)\n'
-            'leaked = sorted(m for m in sys.modules if m.split(".")[0] in '
-            '("rclpy", "rcl_interfaces", "sensor_msgs", "std_msgs", "diagnostic_msgs"))\n'
-            'print(leaked)\n')
-    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                            timeout=120)
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.strip() == '[]'

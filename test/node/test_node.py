@@ -14,72 +14,22 @@
 
 """The node in-process over real DDS: efforts against the core, bad input, parameters, modes."""
 
-from pathlib import Path
-
-from conftest import TIMEOUT, unique_namespace, wait_for
 from inverse_dynamics import (
     ConfigError,
     gravity_vector,
     inverse_dynamics,
-    load_model,
-    load_parameters_file,
     mass_and_coriolis,
-    model_from_parameters,
+    model_from_node_parameters,
+    model_to_parameters,
 )
+from inverse_dynamics.testing import TIMEOUT, unique_namespace, wait_for
+from node_support import (
+    assert_answer, joint_state, JOINTS, SEED, SEED_MODEL, seed_parameters)
 import numpy as np
 import pytest
+from seed_case import C_QD_PLUS_G as SEED_C_QD_PLUS_G, CONFIG, Q, QD
 
 pytestmark = pytest.mark.dds
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-SEED = load_parameters_file(CONFIG / 'seed_robot.yaml')
-SEED_MODEL = load_model(CONFIG / 'seed_robot.yaml')
-JOINTS = SEED_MODEL.joint_names
-# The seed state of the seed document (see config/seed_robot.yaml): q [rad, rad, m, rad, rad,
-# rad], qd [rad/s, m/s].
-Q = np.array([0.8726646259971648, 0.5235987755982988, 0.15, 1.5707963267948966,
-              -0.5235987755982988, 0.17453292519943295])
-QD = np.array([0.2, 0.3, 0.0, 0.0, 0.0, 0.0])
-# C(q, qd) qd + g(q) at the seed state, as the seed document's numbers give it [N m, N].
-SEED_C_QD_PLUS_G = np.array([7.43097914, 3.54741634, 0.0, 0.0, 0.0, 0.0])
-# Input order: shuffled, with joints that are not in the model.
-SHUFFLED = ('gripper_finger', 'joint4', 'joint1', 'joint6', 'camera_pan', 'joint3', 'joint5',
-            'joint2')
-
-
-def joint_state(q=Q, qd=QD, stamp_ns=1_000_000_000, order=SHUFFLED, extra=(0.25, -1.5),
-                frame_id='base'):
-    """Return a JointState of model-order ``q``, ``qd`` sent in ``order`` (None: no velocity)."""
-    from sensor_msgs.msg import JointState
-
-    message = JointState()
-    message.header.stamp.sec, message.header.stamp.nanosec = divmod(int(stamp_ns), 10**9)
-    message.header.frame_id = frame_id
-    extras = iter(extra * len(order))
-    values = {name: (float(q[i]), None if qd is None else float(qd[i]))
-              for i, name in enumerate(JOINTS)}
-    message.name = list(order)
-    message.position = [values[name][0] if name in values else next(extras) for name in order]
-    if qd is not None:
-        message.velocity = [values[name][1] if name in values else 0.5 for name in order]
-    return message
-
-
-def seed_parameters(**changes):
-    parameters = dict(SEED)
-    parameters.update(changes)
-    return parameters
-
-
-def assert_answer(answer, expected, q=Q, qd=QD, stamp_ns=None, tolerance=1e-9):
-    torques, commands = answer
-    assert tuple(torques.name) == JOINTS
-    np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=tolerance)
-    np.testing.assert_allclose(commands.data, expected, rtol=0, atol=tolerance)
-    np.testing.assert_allclose(torques.position, q, rtol=0, atol=0)
-    np.testing.assert_allclose(torques.velocity, qd, rtol=0, atol=0)
-    if stamp_ns is not None:
-        stamp = torques.header.stamp
-        assert stamp.sec * 10**9 + stamp.nanosec == stamp_ns
 
 
 def test_seed_state_with_zero_acceleration_gives_the_seed_numbers(make_node):
@@ -131,9 +81,9 @@ def test_queue_depths_default_to_100_and_are_overridable(make_node):
 def test_default_robot_without_joints_parameter(make_node):
     node, probe = make_node({'acceleration_source': 'zero', 'joint2.mass': 2.5})
     # The embedded seed robot, with the one override applied on top.
-    expected_model = model_from_parameters(seed_parameters(**{'joint2.mass': 2.5}))
+    expected_model = model_from_node_parameters(seed_parameters(**{'joint2.mass': 2.5}))
     assert node.model.joint_names == JOINTS
-    np.testing.assert_array_equal(node.model.packed, expected_model.packed)
+    assert model_to_parameters(node.model) == model_to_parameters(expected_model)
     assert_answer(probe.connect(joint_state()),
                   inverse_dynamics(expected_model, Q, QD, np.zeros(6)))
 
@@ -238,7 +188,7 @@ def test_live_parameter_change_accepted_over_the_parameter_service(make_node):
     # An integer for a double parameter, as `ros2 param set joint2.mass 3` sends it.
     results = _set_parameters_over_dds(probe, namespace, [Parameter('joint2.mass', value=3)])
     assert results[0].successful, results[0].reason
-    heavier = model_from_parameters(seed_parameters(**{'joint2.mass': 3.0}))
+    heavier = model_from_node_parameters(seed_parameters(**{'joint2.mass': 3.0}))
     expected = inverse_dynamics(heavier, Q, QD, np.zeros(6))
     assert not np.allclose(expected, SEED_C_QD_PLUS_G, atol=1e-3)
     assert_answer(probe.exchange(joint_state()), expected)
@@ -343,7 +293,7 @@ def test_effort_limits_saturate_and_count(make_node):
     count = node.saturation_counts['joint1']
     assert node.set_parameters([Parameter('gravity', value=[0.0, 9.81, 0.0])])[0].successful
     torques, _ = probe.exchange(joint_state())
-    flipped = inverse_dynamics(model_from_parameters(seed_parameters(
+    flipped = inverse_dynamics(model_from_node_parameters(seed_parameters(
         gravity=[0.0, 9.81, 0.0])), Q, QD, np.zeros(6))
     assert flipped[0] < -5.0
     assert torques.effort[0] == -5.0

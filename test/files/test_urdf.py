@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-FIXTURES = Path(__file__).parent / 'urdf'
+FIXTURES = Path(__file__).resolve().parents[1] / 'urdf'
 GRAVITY = (0.8, -1.7, -9.6)  # not along an axis, so every gravity component is exercised
 RELATIVE = 1e-9
 
@@ -435,7 +435,7 @@ ERRORS = [
     ('tip_is_base', robot(*ARM), {'base_link': 'a', 'tip_link': 'a'},
      "robot.urdf: tip link 'a' is the base link: the chain is empty"),
     ('gravity', robot(*ARM), {'gravity': (0.0, math.nan, -9.81)},
-     'robot.urdf: gravity: expected 3 finite numbers'),
+     'robot.urdf: gravity: must be finite, got nan'),
 ]
 
 

@@ -1,0 +1,171 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What the node's parameters mean, without ROS: start-up values and validated configurations.
+
+At start-up, :func:`startup_values` decides where the robot comes from (the ``--params-file``
+entries that reach the node, or the installed default robot when no file and no ``joints`` are
+given) and which model parameters the node declares. Every parameter change then goes through
+:func:`configure`, which validates all values as a whole (node options, and the model from the
+parameters or from the held ``robot_description``) into one immutable :class:`Configuration`,
+which the node installs atomically or refuses.
+"""
+
+import array
+from dataclasses import dataclass
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
+
+from inverse_dynamics.model import (
+    check_gravity, ConfigError, DEFAULT_GRAVITY, JOINT_KEYS, RobotModel, TOP_LEVEL_KEYS)
+from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.params_file import (
+    default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
+    model_from_node_parameters, parameters_for_node, read_parameters_file)
+from inverse_dynamics.urdf import model_from_urdf
+
+_DESCRIPTIONS = {key.name: key.description for key in TOP_LEVEL_KEYS + JOINT_KEYS}
+
+
+def plain(value):
+    """Return a parameter value as plain Python (lists, not array.array), as the core expects."""
+    if isinstance(value, (array.array, tuple)):
+        return list(value)
+    return value
+
+
+def describe_model_parameter(name: str) -> str:
+    """
+    Return the description of a model parameter for its ROS parameter descriptor.
+
+    :param name: ``joints``, ``gravity`` or ``<joint>.<key>``.
+    :return: one sentence with units.
+    """
+    if name in _DESCRIPTIONS:
+        return _DESCRIPTIONS[name]
+    joint, _, key = name.partition('.')
+    return f'{joint}: {_DESCRIPTIONS.get(key, "Robot model parameter.")}'
+
+
+@dataclass(frozen=True)
+class StartupValues:
+    """The parameter values a node starts from, and what it should say about them."""
+
+    values: Dict[str, Any]
+    model_names: Tuple[str, ...]
+    source: str
+    notes: Tuple[str, ...]
+    warnings: Tuple[str, ...]
+
+
+def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
+                   fully_qualified_name: str) -> StartupValues:
+    """
+    Return the values a node starts from: its overrides, or the default robot under them.
+
+    :param overrides: the values the node was given (``--params-file``, ``-p``,
+        ``parameter_overrides``), flat.
+    :param parameter_files: the ``--params-file`` arguments of the process.
+    :param fully_qualified_name: the node's namespace and name (after remapping).
+    :return: the values, the model parameters to declare, the source to name in messages, and
+        notes and warnings to log.
+    :raises ConfigError: if a parameter file reaches no parameter of this node, or names no
+        robot while the default robot would be needed.
+    """
+    for path in parameter_files:
+        if not parameters_for_node(path, fully_qualified_name):
+            keys = ', '.join(read_parameters_file(path)) or 'none'
+            raise ConfigError(
+                f'{path}: no entry applies to node {fully_qualified_name} (top-level keys: '
+                f'{keys}); write its parameters under one of: '
+                f'{", ".join(matching_keys(fully_qualified_name))}')
+    values = {name: plain(value) for name, value in overrides.items()}
+    notes, warnings = [], []
+    source = ', '.join(parameter_files) or fully_qualified_name
+    robot_description = values.get('model_source') == 'robot_description'
+    if not robot_description and 'joints' not in values:
+        if parameter_files:
+            raise ConfigError(
+                f'{source}: joints: missing (required, the ordered list of joint names); the '
+                'default robot is used only when no --params-file is given')
+        path = default_parameters_file()
+        values = dict(load_parameters_file(path), **values)
+        source = str(path)
+        notes.append(f'no --params-file and no joints parameter: using the default robot {path}')
+    if robot_description:
+        ignored = sorted(name for name in values if is_model_parameter(name)
+                         and name != 'gravity')
+        if ignored:
+            warnings.append(f'model_source is robot_description: ignoring the model parameters '
+                            f'{", ".join(ignored)}')
+        names = ['gravity']
+    else:
+        names = sorted(name for name in values if is_model_parameter(name))
+    values.setdefault('gravity', list(DEFAULT_GRAVITY))
+    if 'gravity' not in names:
+        names.append('gravity')
+    return StartupValues(values=values, model_names=tuple(names), source=source,
+                         notes=tuple(notes), warnings=tuple(warnings))
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """A validated set of parameters: node options and the model (None: no model yet)."""
+
+    options: Mapping[str, Any]
+    model: Optional[RobotModel]
+
+
+def check_options(values: Mapping[str, Any], source: str) -> Dict[str, Any]:
+    """
+    Return every node option of ``values`` checked and typed (defaults for the missing ones).
+
+    :param values: flat parameter values.
+    :param source: what to name in messages.
+    :return: option name -> value.
+    :raises ConfigError: naming the source and the option.
+    """
+    options = {}
+    for option in NODE_OPTIONS:
+        try:
+            options[option.name] = option.check(values.get(option.name, option.default))
+        except ValueError as error:
+            raise ConfigError(f'{source}: {error}') from error
+    return options
+
+
+def configure(values: Mapping[str, Any], model_names: Sequence[str], source: str,
+              description: Optional[str] = None) -> Configuration:
+    """
+    Return the validated configuration of a node's parameter values.
+
+    :param values: every parameter value (options and model), flat.
+    :param model_names: the model parameters the node has.
+    :param source: what to name in messages (a file, or the node).
+    :param description: the URDF to convert in ``robot_description`` mode (None: none yet).
+    :return: a :class:`Configuration`.
+    :raises ConfigError: naming the source and the parameter.
+    """
+    options = check_options(values, source)
+    if options['model_source'] == 'parameters':
+        model = model_from_node_parameters(
+            {name: values[name] for name in model_names if name in values}, source)
+        return Configuration(options=options, model=model)
+    gravity = check_gravity(values.get('gravity', list(DEFAULT_GRAVITY)), f'{source}: gravity')
+    model = None
+    if description is not None:
+        model = model_from_urdf(description, options['base_link'] or None,
+                                options['tip_link'] or None, gravity=gravity,
+                                source='robot_description')
+    return Configuration(options=options, model=model)

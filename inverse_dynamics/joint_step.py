@@ -1,0 +1,315 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's per-message step, without ROS: a joint state in, efforts or a drop reason out.
+
+:class:`JointStep` holds one configuration's hot path: the model prepared for the kernels, the
+velocity and acceleration sources, the term switches, the lookup of model joints by name in a
+message, and the output buffers (the node's reused messages). It reads any object with the
+fields of ``sensor_msgs/JointState`` (``name``, ``position``, ``velocity``, ``effort``,
+``header.stamp.sec`` / ``nanosec``) and validates it: every reason to drop a message is here, in
+:data:`DROP_REASONS`. :class:`Statistics` keeps the node's counters across configurations,
+throttles the warnings and computes the diagnostic values. Units: rad, m, s, N m, N.
+"""
+
+import time
+from typing import Any, Dict, Mapping, Optional, Sequence
+
+from inverse_dynamics.differentiation import Differentiator
+from inverse_dynamics.dynamics import gather_finite, prepare
+from inverse_dynamics.model import RobotModel
+from inverse_dynamics.options import NODE_OPTIONS
+import numpy as np
+
+# Drop reasons, in the order the diagnostics list them.
+DROP_REASONS = (
+    'no_model',           # robot_description mode, no valid description received yet
+    'missing_joint',      # a model joint is not in JointState.name
+    'duplicate_names',    # JointState.name lists a joint twice
+    'length_mismatch',    # position (or a non-empty velocity / effort) differs in length from name
+    'missing_velocity',   # velocity_source message, but JointState.velocity is empty
+    'non_finite',         # NaN or infinity in a used position or velocity
+    'non_finite_effort',  # the efforts overflowed (absurd but finite input)
+    'internal_error',     # a bug: logged with its exception, the node keeps running
+)
+RESET_REASONS = ('backwards', 'repeated', 'gap')
+WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
+# Diagnostic levels, as diagnostic_msgs/DiagnosticStatus numbers them.
+OK, WARN, ERROR = 0, 1, 2
+_INDEX_CACHE_SIZE = 64  # distinct JointState.name tuples remembered per configuration
+
+
+def _views(buffers: Sequence, dof: int):
+    views = [np.frombuffer(buffer, dtype=np.float64) for buffer in buffers]
+    for view in views:
+        if view.shape != (dof,):
+            raise ValueError(f'output buffers must hold {dof} float64 values, got {view.shape}')
+    return views
+
+
+class JointStep:
+    """
+    One configuration's per-message computation: by-name lookup, checks, tau, saturation.
+
+    After :meth:`compute` accepted a message, the output buffers hold the positions and
+    velocities used and the efforts; :attr:`reset` says whether differentiation restarted and
+    :attr:`saturated` flags the clipped joints (None when nothing was clipped).
+    """
+
+    def __init__(self, model: RobotModel, options: Mapping[str, Any], position, velocity,
+                 effort, command):
+        """
+        Prepare the step and load its compiled kernels.
+
+        :param model: the robot.
+        :param options: the checked node options (:data:`inverse_dynamics.options.NODE_OPTIONS`).
+        :param position: output buffer (float64, ``dof`` long) for the positions used.
+        :param velocity: output buffer for the velocities used.
+        :param effort: output buffer for the efforts.
+        :param command: a second output buffer for the efforts (``effort_commands``).
+        :raises ValueError: if a buffer has the wrong size.
+        """
+        dof = model.dof
+        self.model = model
+        self.joint_names = model.joint_names
+        self.velocity_source = options['velocity_source']
+        self.differentiate_acceleration = (options['acceleration_source'] == 'differentiate'
+                                           and options['include_inertia']
+                                           and self.velocity_source != 'zero')
+        # Only differentiation needs the header stamps; otherwise they are just copied.
+        self.differentiating = (self.velocity_source == 'differentiate'
+                                or self.differentiate_acceleration)
+        self.include_coriolis = options['include_coriolis']
+        self.include_gravity = options['include_gravity']
+        self.prepared = prepare(model)
+        self.clipped = np.zeros(dof, dtype=bool)
+        self.zeros = np.zeros(dof)
+        self.saturated = None
+        self.reset = None
+        self._index_cache: Dict[tuple, Any] = {}
+        self.q, self.qd, self.effort, self.command = _views(
+            (position, velocity, effort, command), dof)
+        if self.velocity_source == 'zero':
+            self.qd[:] = 0.0  # the buffers may have served another configuration
+        # Load the compiled kernels now rather than on the first message of a control loop
+        # (with the argument types the messages bring: array.array buffers, intp indices).
+        gather_finite(position, np.arange(dof, dtype=np.intp), self.q)
+        self.prepared.saturated_inverse_dynamics(self.zeros, self.zeros, self.zeros,
+                                                 self.effort, self.clipped)
+
+    def _index(self, names: tuple):
+        if len(self._index_cache) >= _INDEX_CACHE_SIZE:
+            self._index_cache.clear()
+        positions = {}
+        for position, name in enumerate(names):
+            positions.setdefault(name, position)
+        if len(positions) != len(names):
+            seen = set()
+            duplicates = sorted({name for name in names if name in seen or seen.add(name)})
+            result = ('duplicate_names', f'duplicate joint names: {", ".join(duplicates)}')
+        else:
+            missing = [name for name in self.joint_names if name not in positions]
+            if missing:
+                result = ('missing_joint', f'missing model joints: {", ".join(missing)}')
+            else:
+                result = np.array([positions[name] for name in self.joint_names], dtype=np.intp)
+        self._index_cache[names] = result
+        return result
+
+    def compute(self, message, differentiator: Differentiator):
+        """
+        Fill the output buffers from ``message``.
+
+        :param message: a ``sensor_msgs/JointState`` (or any object with its fields).
+        :param differentiator: the node's differentiator for this model; it is advanced only
+            when the message is accepted.
+        :return: None if accepted, else ``(reason, detail)`` with a reason of
+            :data:`DROP_REASONS`.
+        """
+        names = tuple(message.name)
+        index = self._index_cache.get(names)
+        if index is None:
+            index = self._index(names)
+        if index.__class__ is tuple:
+            return index
+        count = len(names)
+        position = message.position
+        velocity = message.velocity
+        if len(position) != count:
+            return 'length_mismatch', f'{len(position)} positions for {count} names'
+        if len(velocity) != count and len(velocity):
+            return 'length_mismatch', f'{len(velocity)} velocities for {count} names'
+        if len(message.effort) != count and len(message.effort):
+            return 'length_mismatch', f'{len(message.effort)} efforts for {count} names'
+        q = self.q
+        qd = self.qd
+        # One compiled call per step: a control loop meets this code with cold caches, where
+        # every extra numpy call costs microseconds.
+        if not gather_finite(position, index, q):
+            return 'non_finite', f'non-finite position: {q.tolist()}'
+        source = self.velocity_source
+        if source == 'message':
+            if not count or not len(velocity):
+                return 'missing_velocity', 'empty velocity (velocity_source is message)'
+            if not gather_finite(velocity, index, qd):
+                return 'non_finite', f'non-finite velocity: {qd.tolist()}'
+        if self.differentiating:
+            stamp = message.header.stamp
+            self.reset = differentiator.step(stamp.sec * 1_000_000_000 + stamp.nanosec)
+        velocity_valid = True
+        if source == 'differentiate':
+            np.copyto(qd, differentiator.velocity(q))
+            velocity_valid = differentiator.velocity_ready
+            if not np.isfinite(qd).all():  # finite positions can still differ by > 1e308
+                return 'non_finite', f'non-finite differentiated velocity: {qd.tolist()}'
+        if self.differentiate_acceleration:
+            qdd = differentiator.acceleration(qd, velocity_valid)
+        else:
+            qdd = self.zeros
+        clipped = self.prepared.saturated_inverse_dynamics(
+            q, qd if self.include_coriolis else self.zeros, qdd, self.effort, self.clipped,
+            self.include_gravity)
+        if clipped < 0:
+            return 'non_finite_effort', f'efforts overflowed: {self.effort.tolist()}'
+        self.saturated = self.clipped if clipped else None
+        np.copyto(self.command, self.effort)
+        if self.differentiating:
+            differentiator.commit()
+        return None
+
+
+class Statistics:
+    """
+    The node's counters across configurations, its warning throttle and diagnostic values.
+
+    Totals (:attr:`drops`, :attr:`resets`, :attr:`saturations`, :attr:`received`,
+    :attr:`published`) only grow; the diagnostics period restarts at each :meth:`report`.
+    """
+
+    def __init__(self):
+        """Start with every count at zero."""
+        self.drops = dict.fromkeys(DROP_REASONS, 0)
+        self.resets = dict.fromkeys(RESET_REASONS, 0)
+        self.saturations: Dict[str, int] = {}
+        self.descriptions = {'accepted': 0, 'rejected': 0}
+        self.received = 0
+        self.published = 0
+        self._log_after: Dict[str, float] = {}  # warning key -> monotonic time it may log again
+        self._new_period(time.monotonic())
+
+    def _new_period(self, now: float):
+        self.period = {'start': now, 'received': 0, 'published': 0, 'dropped': 0,
+                       'saturated': 0, 'compute_ns': 0, 'compute_max_ns': 0}
+
+    def due(self, key: str) -> bool:
+        """Return whether the warning ``key`` may be logged now (once per WARNING_PERIOD)."""
+        # Throttled here, before the message is formatted: a flood of bad or saturated
+        # messages at 1 kHz must not pay for text that is then thrown away.
+        now = time.monotonic()
+        if now < self._log_after.get(key, 0.0):
+            return False
+        self._log_after[key] = now + WARNING_PERIOD
+        return True
+
+    def received_one(self):
+        """Count a received message."""
+        self.received += 1
+        self.period['received'] += 1
+
+    def published_one(self, elapsed_ns: int):
+        """Count a published message and the time [ns] its computation took."""
+        period = self.period
+        self.published += 1
+        period['published'] += 1
+        period['compute_ns'] += elapsed_ns
+        if elapsed_ns > period['compute_max_ns']:
+            period['compute_max_ns'] = elapsed_ns
+
+    def drop(self, reason: str, detail: str) -> Optional[str]:
+        """
+        Count a dropped message.
+
+        :param reason: one of :data:`DROP_REASONS`.
+        :param detail: what was wrong with it.
+        :return: the warning to log, or None while the throttle holds it back.
+        """
+        self.drops[reason] += 1
+        self.period['dropped'] += 1
+        if not self.due(reason):
+            return None
+        counts = ', '.join(f'{name} {count}' for name, count in self.drops.items() if count)
+        return f'dropped a joint_states message ({reason}): {detail}; dropped so far: {counts}'
+
+    def reset(self, reason: str) -> Optional[str]:
+        """Count a differentiation restart (a stamp fault); return the warning, if due."""
+        self.resets[reason] += 1
+        if not self.due('reset'):
+            return None
+        return (f'header stamps ({reason}): differentiation restarted; resets so far: '
+                f'{self.resets}')
+
+    def saturate(self, joint_names, flags: np.ndarray) -> Optional[str]:
+        """Count a message whose efforts were clipped at the flagged joints; return a warning."""
+        self.period['saturated'] += 1
+        joints = [joint_names[i] for i in np.flatnonzero(flags)]
+        for name in joints:
+            self.saturations[name] = self.saturations.get(name, 0) + 1
+        if not self.due('saturated'):
+            return None
+        return (f'efforts saturated at the effort limits: {", ".join(joints)}; saturations so '
+                f'far: {self.saturations}')
+
+    def report(self, model: Optional[RobotModel], options: Mapping[str, Any]):
+        """
+        Return the diagnostics of the period that ends now, and start a new period.
+
+        :param model: the model in use (None: none yet).
+        :param options: the node options in use.
+        :return: ``(level, message, values)``: :data:`OK`, :data:`WARN` or :data:`ERROR`, a
+            summary, and (key, value) string pairs.
+        """
+        now = time.monotonic()
+        period = self.period
+        self._new_period(now)
+        elapsed = max(now - period['start'], 1e-9)
+        published = period['published']
+        mean_us = period['compute_ns'] / published / 1e3 if published else 0.0
+        if model is None:
+            level, message = ERROR, 'no robot model yet (waiting for robot_description)'
+        elif period['dropped'] or period['saturated']:
+            level = WARN
+            message = (f'{period["dropped"]} inputs dropped, {period["saturated"]} outputs '
+                       'saturated in the last period')
+        else:
+            level, message = OK, 'ok'
+        values = [
+            ('input_rate_hz', f'{period["received"] / elapsed:.1f}'),
+            ('output_rate_hz', f'{published / elapsed:.1f}'),
+            ('compute_time_mean_us', f'{mean_us:.1f}'),
+            ('compute_time_max_us', f'{period["compute_max_ns"] / 1e3:.1f}'),
+            ('messages_received', str(self.received)),
+            ('messages_published', str(self.published)),
+        ]
+        values += [(f'dropped.{reason}', str(count)) for reason, count in self.drops.items()]
+        values += [(f'saturated.{name}', str(self.saturations.get(name, 0)))
+                   for name in (model.joint_names if model is not None else ())]
+        values += [(f'differentiation_resets.{reason}', str(count))
+                   for reason, count in self.resets.items()]
+        values += [('model_joints', ', '.join(model.joint_names) if model is not None else '')]
+        if options['model_source'] == 'robot_description':
+            values += [(f'robot_description.{key}', str(count))
+                       for key, count in self.descriptions.items()]
+        values += [(option.name, str(options[option.name])) for option in NODE_OPTIONS]
+        return level, message, values

@@ -1,0 +1,284 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Launch-free integration tests: the inverse_dynamics node in-process, over real DDS.
+
+For tests of a system with this node in it, without launch files::
+
+    from inverse_dynamics.testing import running_node
+    from sensor_msgs.msg import JointState
+
+    def test_my_arm_holds_still():
+        with running_node(params_file='config/my_robot.yaml',
+                          parameters={'acceleration_source': 'zero'}) as run:
+            state = JointState(name=['joint1', 'joint2'], position=[0.3, -0.2],
+                               velocity=[0.0, 0.0])
+            torques, commands = run.probe.connect(state)
+            assert abs(torques.effort[1] - 3.54) < 1e-2
+
+:class:`RosContext` is a private rclpy context on its own domain with an executor spinning in a
+background thread; :class:`Probe` is the test's side of the node's topics (it publishes
+``joint_states`` and keeps every ``joint_torques``, ``effort_commands`` and ``/diagnostics``
+message); :func:`running_node` puts the two and an :class:`~inverse_dynamics.node.
+InverseDynamicsNode` together and shuts everything down cleanly. DDS stays on this machine:
+unless the environment says otherwise, ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to
+``LOCALHOST`` before the context starts, and the domain id is ``ROS_DOMAIN_ID`` or one derived
+from the process id. With :mod:`inverse_dynamics.node`, the only module that imports rclpy.
+"""
+
+from contextlib import contextmanager
+import itertools
+import os
+import threading
+import time
+from typing import Any, Mapping, Optional
+
+from diagnostic_msgs.msg import DiagnosticArray
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+TIMEOUT = 10.0  # [s] for any single wait; an answer takes milliseconds
+_namespaces = itertools.count()
+
+
+def default_domain_id() -> int:
+    """Return ``ROS_DOMAIN_ID`` if set, else a domain id in 1..100 derived from the process id."""
+    value = os.environ.get('ROS_DOMAIN_ID')
+    return int(value) if value else 1 + os.getpid() % 100
+
+
+def unique_namespace(prefix: str = 'inverse_dynamics_test') -> str:
+    """Return a ROS namespace that no other test, process or run on this machine uses."""
+    return f'/{prefix}_{os.getpid()}_{next(_namespaces)}'
+
+
+def wait_for(predicate, timeout: float = TIMEOUT, interval: float = 0.002):
+    """
+    Poll ``predicate`` until it returns something true or ``timeout`` [s] passes.
+
+    :param predicate: a function of no arguments.
+    :param timeout: the longest wait [s].
+    :param interval: the polling period [s].
+    :return: the last value of ``predicate()``.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(interval)
+
+
+class RosContext:
+    """A private rclpy Context on one domain, with a SingleThreadedExecutor in a thread."""
+
+    def __init__(self, domain_id: Optional[int] = None):
+        """
+        Start the context and its executor thread.
+
+        :param domain_id: the DDS domain (default: :func:`default_domain_id`).
+        """
+        os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        self.domain_id = default_domain_id() if domain_id is None else domain_id
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=self.domain_id)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        try:
+            self.executor.spin()
+        except ExternalShutdownException:
+            pass
+
+    def add(self, node: Node) -> Node:
+        """Spin ``node`` with this context's executor; return it."""
+        self.executor.add_node(node)
+        return node
+
+    def remove(self, node: Node):
+        """Stop spinning ``node`` and destroy it."""
+        self.executor.remove_node(node)
+        node.destroy_node()
+
+    def close(self):
+        """Stop the executor and shut the context down."""
+        self.executor.shutdown(timeout_sec=TIMEOUT)
+        self._thread.join(TIMEOUT)
+        self.context.try_shutdown()
+
+
+class Probe:
+    """The test's side of the node's topics: publishes joint_states, records the outputs."""
+
+    def __init__(self, ros: RosContext, namespace: str = '', reliable_input: bool = True):
+        """
+        Create the probe node in ``namespace`` and spin it with ``ros``.
+
+        :param ros: the context to live in.
+        :param namespace: the namespace of the node under test ('' for none).
+        :param reliable_input: publish joint_states reliably (false: the sensor-data profile).
+        """
+        self._ros = ros
+        self.node = Node('probe', namespace=namespace or None, context=ros.context,
+                         start_parameter_services=False)
+        self.lock = threading.Condition()
+        self.torques = []
+        self.commands = []
+        self.diagnostics = []
+        reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        self.publisher = self.node.create_publisher(
+            JointState, 'joint_states', reliable if reliable_input else qos_profile_sensor_data)
+        self.node.create_subscription(JointState, 'joint_torques', self._keep(self.torques),
+                                      reliable)
+        self.node.create_subscription(Float64MultiArray, 'effort_commands',
+                                      self._keep(self.commands), reliable)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                      self._keep(self.diagnostics), reliable)
+        ros.add(self.node)
+
+    def _keep(self, store):
+        def callback(message):
+            with self.lock:
+                store.append(message)
+                self.lock.notify_all()
+        return callback
+
+    def counts(self):
+        """Return how many joint_torques and effort_commands messages arrived so far."""
+        with self.lock:
+            return len(self.torques), len(self.commands)
+
+    def exchange(self, message: JointState, timeout: float = TIMEOUT):
+        """
+        Publish one JointState and return the node's answer.
+
+        :param message: the JointState to send.
+        :param timeout: the longest wait [s].
+        :return: (joint_torques, effort_commands) messages answering it.
+        :raises AssertionError: if no answer arrives in time.
+        """
+        torques, commands = self.counts()
+        self.publisher.publish(message)
+        with self.lock:
+            answered = self.lock.wait_for(
+                lambda: len(self.torques) > torques and len(self.commands) > commands, timeout)
+            assert answered, 'no answer from the node within the timeout'
+            return self.torques[-1], self.commands[-1]
+
+    def connect(self, message: JointState, timeout: float = TIMEOUT):
+        """
+        Resend ``message`` until the node answers (discovery done); return the answer.
+
+        :param message: a JointState the node accepts; resending it must not change its state.
+        :param timeout: the longest wait [s].
+        :return: (joint_torques, effort_commands).
+        :raises AssertionError: if the node never answers.
+        """
+        deadline = time.monotonic() + timeout
+        assert wait_for(lambda: self.publisher.get_subscription_count() > 0, timeout), \
+            'the node never subscribed to joint_states'
+        while time.monotonic() < deadline:
+            torques, commands = self.counts()
+            self.publisher.publish(message)
+            with self.lock:
+                if self.lock.wait_for(lambda: len(self.torques) > torques
+                                      and len(self.commands) > commands, 0.2):
+                    break
+        else:
+            raise AssertionError('the node never answered')
+        # Answers to earlier resends may still be on their way: let them land now, so that
+        # exchange() cannot take one of them for the answer to its own message.
+        settled = self.counts()
+        while time.monotonic() < deadline:
+            time.sleep(0.25)
+            if self.counts() == settled:
+                break
+            settled = self.counts()
+        with self.lock:
+            return self.torques[-1], self.commands[-1]
+
+    def destroy(self):
+        """Remove the probe node from its context."""
+        self._ros.remove(self.node)
+
+
+class RunningNode:
+    """What :func:`running_node` yields: the node, its probe, and their context."""
+
+    def __init__(self, ros: RosContext, node: Node, probe: Probe):
+        """Hold the parts (see :func:`running_node`)."""
+        self.ros = ros
+        self.node = node
+        self.probe = probe
+
+
+def start_node(ros: RosContext, parameters: Optional[Mapping[str, Any]] = None,
+               namespace: Optional[str] = None, params_file: Optional[str] = None, **kwargs):
+    """
+    Start an InverseDynamicsNode spun by ``ros``.
+
+    :param ros: the context.
+    :param parameters: flat parameter values (``{'joint2.mass': 3.0}``) given to the node as
+        overrides, on top of ``params_file``.
+    :param namespace: the node's namespace (default: :func:`unique_namespace`).
+    :param params_file: a parameter file, read as ``--params-file`` would be.
+    :param kwargs: further keyword arguments of the node (``cli_args``, ...).
+    :return: the node.
+    """
+    from inverse_dynamics.node import InverseDynamicsNode
+
+    overrides = [Parameter(name, value=value) for name, value in (parameters or {}).items()]
+    if params_file is not None:
+        kwargs['cli_args'] = ['--ros-args', '--params-file', os.fspath(params_file),
+                              *(kwargs.get('cli_args') or ())]
+    node = InverseDynamicsNode(context=ros.context, namespace=namespace or unique_namespace(),
+                               parameter_overrides=overrides, **kwargs)
+    return ros.add(node)
+
+
+@contextmanager
+def running_node(parameters: Optional[Mapping[str, Any]] = None, *,
+                 params_file: Optional[str] = None, domain_id: Optional[int] = None,
+                 reliable_input: bool = True, **kwargs):
+    """
+    Run the node and a probe on a private context until the ``with`` block ends.
+
+    :param parameters: flat parameter values for the node (overrides).
+    :param params_file: a parameter file for the node (``--params-file``).
+    :param domain_id: the DDS domain (default: :func:`default_domain_id`).
+    :param reliable_input: whether the probe publishes joint_states reliably.
+    :param kwargs: further keyword arguments of the node (``namespace``, ``cli_args``, ...).
+    :return: a context manager yielding a :class:`RunningNode`.
+    """
+    ros = RosContext(domain_id)
+    node = probe = None
+    try:
+        node = start_node(ros, parameters, params_file=params_file, **kwargs)
+        probe = Probe(ros, node.get_namespace().rstrip('/'), reliable_input)
+        yield RunningNode(ros, node, probe)
+    finally:
+        if probe is not None:
+            probe.destroy()
+        if node is not None:
+            ros.remove(node)
+        ros.close()
