@@ -30,7 +30,8 @@ import math
 import sys
 
 from inverse_dynamics.dynamics import (
-    COMPILING_MESSAGE, gravity_vector, inverse_dynamics, kernels_cached, mass_and_coriolis)
+    compile_kernels, COMPILING_MESSAGE, gravity_vector, inverse_dynamics, kernels_cached,
+    mass_and_coriolis)
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 import numpy as np
@@ -108,6 +109,7 @@ def main(argv=None) -> int:
 
     if not kernels_cached():
         print(f'compute_torques: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
+        compile_kernels()
     mass, coriolis = mass_and_coriolis(model, q, qd)
     gravity = gravity_vector(model, q)
     tau = inverse_dynamics(model, q, qd, qdd)

@@ -36,10 +36,11 @@ costs some hundred microseconds per RNEA, far from the 1 kHz budget. The public 
 array shapes, because the compiled kernels trust them.
 """
 
+import array
 import math
 import weakref
 
-from inverse_dynamics.model import RobotModel, rpy_to_matrix
+from inverse_dynamics.model import make_joint, make_model, RobotModel, rpy_to_matrix
 from numba import njit
 import numpy as np
 
@@ -655,8 +656,8 @@ def kernels_cached() -> bool:
     Return whether numba's disk cache holds compiled code for every kernel.
 
     When it does not (a new install, or an edited ``dynamics.py``), the first call of each
-    kernel compiles it, which takes seconds: callers say so instead of pausing silently
-    (:data:`COMPILING_MESSAGE`).
+    kernel compiles it, which takes seconds: callers say so (:data:`COMPILING_MESSAGE`) and
+    call :func:`compile_kernels`, instead of pausing silently later.
 
     :return: false when the next first calls will compile.
     """
@@ -664,3 +665,18 @@ def kernels_cached() -> bool:
         return all(kernel._cache._cache_file._load_index() for kernel in _KERNELS)
     except (AttributeError, OSError, TypeError, ValueError):
         return True  # numba's cache internals moved: stay quiet rather than fail
+
+
+def compile_kernels():
+    """Compile every kernel (or load it from the disk cache) with the argument types used."""
+    prepared = prepare(make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)],
+                                  source='<compile>'))
+    vector, matrix, samples = np.zeros(1), np.empty((1, 1)), np.zeros((1, 1))
+    prepared.inverse_dynamics_into(vector, vector, vector, np.empty(1))
+    prepared.saturated_inverse_dynamics(vector, vector, vector, np.empty(1),
+                                        np.zeros(1, dtype=bool))
+    prepared.inverse_dynamics_batch_into(samples, samples, samples, np.empty((1, 1)))
+    prepared.mass_matrix_into(vector, matrix)
+    prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
+    # The node reads its messages' array.array buffers.
+    gather_finite(array.array('d', [0.0]), np.zeros(1, dtype=np.intp), np.empty(1))

@@ -120,7 +120,8 @@ def check_number(value, where: str, minimum: Optional[float] = None,
     if minimum is not None and value < minimum:
         raise ConfigError(f'{where}: must be >= {minimum}, got {value!r}')
     if limit is not None and abs(value) > limit:
-        raise ConfigError(f'{where}: must be at most {limit:g} in magnitude (SI units; larger '
+        text = f'{limit:.0e}'.replace('e+0', 'e').replace('e+', 'e')
+        raise ConfigError(f'{where}: must be at most {text} in magnitude (SI units; larger '
                           f'values overflow the dynamics), got {value!r}')
     return value
 

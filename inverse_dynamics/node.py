@@ -38,7 +38,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from inverse_dynamics.configuration import (
     configure, describe_model_parameter, plain, startup_values)
 from inverse_dynamics.differentiation import Differentiator
-from inverse_dynamics.dynamics import COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.dynamics import compile_kernels, COMPILING_MESSAGE, kernels_cached
 from inverse_dynamics.joint_step import JointStep, Statistics
 from inverse_dynamics.model import ConfigError, model_warnings, RobotModel
 from inverse_dynamics.options import NODE_OPTIONS
@@ -135,6 +135,7 @@ class InverseDynamicsNode(Node):
                 read_only=name in _READ_ONLY_MODEL_PARAMETERS))
         if not kernels_cached():
             self._logger.info(COMPILING_MESSAGE)
+            compile_kernels()
         configuration = configure(self._current_values(), self._model_names, self._source)
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.

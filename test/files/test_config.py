@@ -111,6 +111,14 @@ MALFORMED = [
      'shoulder.effort_limit: must be > 0, got 0.0'),
     ('data for an unlisted joint', _changed('elbow', {'type': 'revolute'}),
      'elbow.type: unknown parameter (not a joint listed in joints'),
+    # Finite values whose dynamics would overflow float64 (the documented 1e9 bound).
+    ('huge origin', _changed('slide.origin_xyz', [1e308, 0.0, 0.0]),
+     'slide.origin_xyz: must be at most 1e9 in magnitude (SI units; larger values overflow'),
+    ('huge centre of mass', _changed('shoulder.com', [0.0, -1e10, 0.0]),
+     'shoulder.com: must be at most 1e9 in magnitude'),
+    ('huge mass', _changed('shoulder.mass', 1e308), 'shoulder.mass: must be at most 1e9'),
+    ('huge inertia', _changed('shoulder.inertia.izz', 2e9), 'shoulder.inertia.izz: must be at'),
+    ('huge gravity', _changed('gravity', [0.0, 0.0, -1e300]), 'gravity: must be at most 1e9'),
 ]
 
 
@@ -216,6 +224,26 @@ def test_wildcard_and_namespaced_entries_apply_in_file_order(tmp_path):
     assert parameters['slide.mass'] == 4.0
     assert 'robot_description' not in parameters
     assert load_model(path).joints[1].mass == 4.0
+
+
+def test_the_largest_accepted_values_give_finite_dynamics():
+    tree = _changed('shoulder.mass', 1e9)
+    tree['shoulder'].update({'com': [1e9, 1e9, 1e9], 'origin_xyz': [1e9, -1e9, 1e9],
+                             'inertia': {'ixx': 1e9, 'iyy': 1e9, 'izz': 1e9}})
+    tree['slide'].update({'mass': 1e9, 'origin_xyz': [-1e9, 1e9, 1e9], 'com': [1e9, 0.0, 1e9]})
+    tree['gravity'] = [1e9, -1e9, 1e9]
+    model = model_from_parameters(tree)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q, qd, qdd = rng.uniform(-10, 10, (3, 2))
+        assert np.all(np.isfinite(inverse_dynamics(model, q, qd, qdd)))
+
+
+@pytest.mark.parametrize('name', ['seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml'])
+def test_model_to_parameters_reads_back_directly(name):
+    model = load_model(CONFIG / name)
+    again = model_from_parameters(model_to_parameters(model), 'again')
+    assert model_to_parameters(again) == model_to_parameters(model)
 
 
 @pytest.mark.parametrize('name', ['seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml'])

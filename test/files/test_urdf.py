@@ -29,7 +29,8 @@ import re
 from inverse_dynamics.dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, mass_matrix)
 from inverse_dynamics.model import ConfigError, rpy_to_matrix
-from inverse_dynamics.urdf import matrix_to_rpy, model_from_urdf, parameters_from_urdf
+from inverse_dynamics.urdf import (
+    convert_urdf, matrix_to_rpy, model_from_urdf, parameters_from_urdf)
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -468,3 +469,28 @@ def test_a_long_mimic_chain_past_the_tip_is_locked_without_recursion():
     found = re.search(rf'g{count - 1} \(revolute, mimics g{count - 2}, at ([0-9.]+)\)',
                       '\n'.join(notes))
     assert found and float(found.group(1)) == pytest.approx(1.999, abs=1e-9)
+
+
+BAD_INERTIA = '<inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/>'
+
+
+def test_bodies_that_never_enter_the_model_are_not_checked():
+    # A mobile manipulator's CAD-exported sensor and wheel links: not positive semi-definite,
+    # or not even numbers, but fixed to the base or outside the chain's subtree.
+    xml = robot(link('world', None), link('base', None), link('lidar', inertia=BAD_INERTIA),
+                link('wheel', mass='heavy'), link('a'), link('b'),
+                joint('world_to_base', 'world', 'base', kind='fixed'),
+                joint('lidar_mount', 'base', 'lidar', kind='fixed'),
+                joint('wheel_axle', 'world', 'wheel', kind='continuous'),
+                joint('j1', 'base', 'a'), joint('j2', 'a', 'b'))
+    model, notes = convert_urdf(xml, base_link='base', source='robot.urdf')
+    assert model.joint_names == ('j1', 'j2')
+    text = '\n'.join(notes)
+    assert 'bodies fixed to the base, no effect on the efforts: lidar' in text
+    assert 'not read or checked' in text
+    assert '2 links outside the subtree of base link base are ignored' in text
+    # The same body carried by a chain joint is checked.
+    carried = xml.replace('joint name="lidar_mount" type="fixed"><parent link="base"/>',
+                          'joint name="lidar_mount" type="fixed"><parent link="b"/>')
+    with pytest.raises(ConfigError, match="link 'lidar': inertial inertia: must be positive"):
+        convert_urdf(carried, base_link='base', source='robot.urdf')

@@ -401,3 +401,29 @@ def test_non_finite_differentiated_velocity_is_dropped_even_without_coriolis(mak
     answer = probe.exchange(joint_state(q=Q, qd=None, stamp_ns=9_000_000_000))
     assert np.all(np.isfinite(answer[0].velocity))
     assert np.all(np.isfinite(answer[0].effort))
+
+
+def test_running_node_harness_as_the_readme_shows():
+    # The README's launch-free integration test, with this suite's domain (node/conftest.py).
+    from inverse_dynamics.testing import running_node
+    from sensor_msgs.msg import JointState
+
+    with running_node({'acceleration_source': 'zero'}, namespace=unique_namespace(),
+                      params_file=str(CONFIG / 'seed_robot.yaml')) as run:
+        state = JointState(name=list(JOINTS), position=Q.tolist(), velocity=QD.tolist())
+        torques, commands = run.probe.connect(state)
+        np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+        assert run.node.model.source == str(CONFIG / 'seed_robot.yaml')
+        context = run.ros.context
+    assert not context.ok()  # shut down when the block ends
+
+
+def test_a_parameter_file_that_reaches_nothing_is_an_error_despite_overrides(ros, tmp_path):
+    from inverse_dynamics.testing import start_node
+
+    plain = tmp_path / 'plain.yaml'
+    plain.write_text((CONFIG / 'planar_2r.yaml').read_text().replace('/**:', 'inverse_dynamics:'))
+    with pytest.raises(ConfigError, match=r'plain\.yaml: no entry applies to node /left_arm/'
+                                          r'inverse_dynamics \(top-level keys: inverse_dynamics\)'):
+        start_node(ros, {'acceleration_source': 'zero'}, namespace='/left_arm',
+                   params_file=str(plain))

@@ -180,3 +180,38 @@ def test_unparsable_parameter_file_exits_without_traceback(tmp_path, node_proces
     assert process.wait() != 0
     assert 'mixed.yaml' in process.stderr_path.read_text()
     assert 'Traceback' not in process.output
+
+
+def test_renamed_and_namespaced_node_reads_the_shipped_file(ros, node_process):
+    process = node_process('--params-file', str(CONFIG / 'seed_robot.yaml'),
+                           '-r', '__node:=left_id', '-r', '__ns:=/left_arm',
+                           '-p', 'acceleration_source:=zero')
+    probe = Probe(ros, process.namespace)
+    try:
+        torques, _ = probe.connect(joint_state(), timeout=START_TIMEOUT)
+    finally:
+        probe.destroy()
+    np.testing.assert_allclose(torques.effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
+    process.process.send_signal(signal.SIGINT)
+    assert process.wait() == 0, process.output
+    assert f'model from {CONFIG / "seed_robot.yaml"}: 6 joints' in process.output
+
+
+def test_the_keys_listed_for_a_renamed_node_are_its_own(tmp_path, node_process):
+    plain = _write_parameters(tmp_path / 'plain_key.yaml', key='inverse_dynamics')
+    process = node_process('--params-file', str(plain), '-r', '__node:=left_id')
+    assert process.wait() != 0
+    stderr = process.stderr_path.read_text()
+    assert ('no entry applies to node /left_id (top-level keys: inverse_dynamics); write its '
+            'parameters under one of: /**, /**/left_id, /left_id, left_id') in stderr
+
+
+def test_a_parameter_file_without_a_robot_is_not_the_default_robot(tmp_path, node_process):
+    options = tmp_path / 'options_only.yaml'
+    options.write_text('/**:\n  ros__parameters:\n    acceleration_source: zero\n')
+    process = node_process('--params-file', str(options))
+    assert process.wait() != 0
+    stderr = process.stderr_path.read_text()
+    assert f'{options}: joints: missing (required' in stderr
+    assert 'the default robot is used only when no --params-file is given' in stderr
+    assert 'Traceback' not in process.output

@@ -42,6 +42,7 @@ EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params')
 SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
 SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
+COMPILING = 'compiling the dynamics kernels (first start only'
 
 
 def _copy_source(destination: Path) -> Path:
@@ -75,6 +76,7 @@ def _check_compute_torques(program: Path, parameters_file: Path, env: dict):
     output = json.loads(result.stdout)
     np.testing.assert_allclose(output['tau'], seed_case.C_QD_PLUS_G, rtol=0, atol=1e-8)
     _run([program, '--help'], env=env)
+    return result.stderr
 
 
 def _check_imported_from(python_path: Path, env: dict):
@@ -113,6 +115,7 @@ def _check_node_finds_default_robot(program: Path, share: Path, env: dict):
     output = ''.join(lines)
     assert process.returncode == 0, output
     assert f'using the default robot {share / "config" / "seed_robot.yaml"}' in output
+    return output
 
 
 def test_colcon_build_layout(tmp_path):
@@ -133,8 +136,12 @@ def test_colcon_build_layout(tmp_path):
     site_packages = next(prefix.glob('lib/python*/site-packages'))
     env = _environment(site_packages)
     _check_imported_from(site_packages, env)
-    _check_compute_torques(prefix / 'lib' / PACKAGE / 'compute_torques',
-                           share / 'config' / 'seed_robot.yaml', env)
+    # A fresh install compiles the kernels once, and says so (first start only).
+    compute_torques = prefix / 'lib' / PACKAGE / 'compute_torques'
+    assert COMPILING in _check_compute_torques(compute_torques, share / 'config' /
+                                               'seed_robot.yaml', env)
+    assert COMPILING not in _check_compute_torques(compute_torques, share / 'config' /
+                                                   'seed_robot.yaml', env)
     # Found next to the installed package, and through the ament index as `ros2 run` sees it.
     _check_node_finds_default_robot(prefix / 'lib' / PACKAGE / 'inverse_dynamics_node', share,
                                     env)
@@ -170,6 +177,10 @@ def test_pip_install_gives_console_scripts(tmp_path):
         assert os.access(target / 'bin' / name, os.X_OK), name
     share = target / 'share' / PACKAGE
     _check_imported_from(target, env)
-    _check_compute_torques(target / 'bin' / 'compute_torques',
-                           share / 'config' / 'seed_robot.yaml', env)
-    _check_node_finds_default_robot(target / 'bin' / 'inverse_dynamics_node', share, env)
+    # The node starts first on this install: it compiles the kernels, and says so, once.
+    first = _check_node_finds_default_robot(target / 'bin' / 'inverse_dynamics_node', share, env)
+    assert COMPILING in first
+    assert COMPILING not in _check_compute_torques(target / 'bin' / 'compute_torques',
+                                                   share / 'config' / 'seed_robot.yaml', env)
+    assert COMPILING not in _check_node_finds_default_robot(
+        target / 'bin' / 'inverse_dynamics_node', share, env)
