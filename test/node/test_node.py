@@ -423,7 +423,8 @@ def test_a_parameter_file_that_reaches_nothing_is_an_error_despite_overrides(ros
 
     plain = tmp_path / 'plain.yaml'
     plain.write_text((CONFIG / 'planar_2r.yaml').read_text().replace('/**:', 'inverse_dynamics:'))
-    with pytest.raises(ConfigError, match=r'plain\.yaml: no entry applies to node /left_arm/'
-                                          r'inverse_dynamics \(top-level keys: inverse_dynamics\)'):
+    expected = (r'plain\.yaml: no entry applies to node /left_arm/inverse_dynamics '
+                r'\(top-level keys: inverse_dynamics\)')
+    with pytest.raises(ConfigError, match=expected):
         start_node(ros, {'acceleration_source': 'zero'}, namespace='/left_arm',
                    params_file=str(plain))
