@@ -190,6 +190,33 @@ class JointStep:
         return None
 
 
+def next_differentiator(differentiator: Optional[Differentiator], old, new):
+    """
+    Return the differentiator to use after a configuration change from ``old`` to ``new``.
+
+    A new model, velocity or acceleration source, or inertia switch restarts differentiation
+    (the old samples mean something else now); a new filter or gap limit applies to the
+    running one.
+
+    :param differentiator: the one in use (None: none yet).
+    :param old: the previous :class:`~inverse_dynamics.configuration.Configuration` (or None).
+    :param new: the new configuration.
+    :return: a differentiator for ``new`` (None while it has no model).
+    """
+    options, model = new.options, new.model
+    restart = (
+        differentiator is None or old is None or old.model is None or model is None
+        or old.model.joint_names != model.joint_names
+        or any(old.options[name] != options[name]
+               for name in ('velocity_source', 'acceleration_source', 'include_inertia')))
+    if model is not None and restart:
+        return Differentiator(model.dof, options['acceleration_filter_hz'],
+                              options['max_stamp_gap'])
+    if differentiator is not None:
+        differentiator.configure(options['acceleration_filter_hz'], options['max_stamp_gap'])
+    return differentiator
+
+
 class Statistics:
     """
     The node's counters across configurations, its warning throttle and diagnostic values.

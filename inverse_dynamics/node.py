@@ -36,10 +36,9 @@ from typing import Dict, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from inverse_dynamics.configuration import (
-    configure, describe_model_parameter, plain, startup_values)
-from inverse_dynamics.differentiation import Differentiator
+    check_options, configure, describe_model_parameter, plain, startup_values)
 from inverse_dynamics.dynamics import compile_kernels, COMPILING_MESSAGE, kernels_cached
-from inverse_dynamics.joint_step import JointStep, Statistics
+from inverse_dynamics.joint_step import JointStep, next_differentiator, Statistics
 from inverse_dynamics.model import ConfigError, model_warnings, RobotModel
 from inverse_dynamics.options import NODE_OPTIONS
 from inverse_dynamics.params_file import (
@@ -179,19 +178,11 @@ class InverseDynamicsNode(Node):
                               f'{error}'.replace('\n', ' ')) from error
 
     def _declare_options(self, values):
+        checked = check_options(values, self._source)
         for option in NODE_OPTIONS:
-            try:
-                value = option.check(values.get(option.name, option.default))
-            except ValueError as error:
-                raise ConfigError(f'{self._source}: {error}') from error
-            constraints = []
-            if option.choices:
-                constraints.append(f'one of: {", ".join(option.choices)}')
-            if option.minimum is not None:
-                constraints.append(f'>= {option.minimum}')
-            self._declare(option.name, value, ParameterDescriptor(
+            self._declare(option.name, checked[option.name], ParameterDescriptor(
                 description=option.description, read_only=option.read_only,
-                additional_constraints='; '.join(constraints)))
+                additional_constraints=option.constraints))
 
     # Configuration ----------------------------------------------------------------------------
 
@@ -212,17 +203,7 @@ class InverseDynamicsNode(Node):
             if old is None or old.model is None or old.model.joint_names != model.joint_names:
                 self._logger.info(f'model from {model.source}: {model.dof} joints '
                                   f'({", ".join(model.joint_names)})')
-        restart = (
-            self._differentiator is None or old is None or old.model is None or model is None
-            or old.model.joint_names != model.joint_names
-            or any(old.options[name] != options[name]
-                   for name in ('velocity_source', 'acceleration_source', 'include_inertia')))
-        if model is not None and restart:
-            self._differentiator = Differentiator(
-                model.dof, options['acceleration_filter_hz'], options['max_stamp_gap'])
-        elif self._differentiator is not None:
-            self._differentiator.configure(options['acceleration_filter_hz'],
-                                           options['max_stamp_gap'])
+        self._differentiator = next_differentiator(self._differentiator, old, configuration)
         self._configuration = configuration
         self._step = None if model is None else self._make_step(model, options)
         if old is not None and old.options['diagnostics_period'] != options['diagnostics_period']:

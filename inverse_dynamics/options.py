@@ -42,6 +42,20 @@ class NodeOption:
     smallest_nonzero: Optional[float] = None
     read_only: bool = False
 
+    @property
+    def constraints(self) -> str:
+        """Return the allowed values in words, for the parameter's descriptor."""
+        constraints = []
+        if self.choices:
+            constraints.append(f'one of: {", ".join(self.choices)}')
+        if self.minimum is not None:
+            constraints.append(f'>= {self.minimum}')
+        if self.maximum is not None:
+            constraints.append(f'<= {self.maximum}')
+        if self.smallest_nonzero is not None:
+            constraints.append(f'0 (off) or >= {self.smallest_nonzero}')
+        return '; '.join(constraints)
+
     def check(self, value):
         """
         Return ``value`` converted to the option's type, or raise ``ValueError`` naming it.
