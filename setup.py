@@ -25,7 +25,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+        ('share/' + package_name + '/config',
+         sorted(glob('config/*.yaml') + glob('config/*.urdf'))),
     ],
     python_requires='>=3.10',
     # rclpy and the message packages come from ROS (apt or the ros-jazzy-* wheels); they are
@@ -39,7 +40,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'inverse_dynamics_node = inverse_dynamics.node:main',
+            'inverse_dynamics_node = inverse_dynamics.cli:node_main',
             'compute_torques = inverse_dynamics.compute_torques:main',
             'urdf_to_params = inverse_dynamics.urdf_to_params:main',
         ],

@@ -3,11 +3,14 @@
 # effort command interfaces. This is a controller_manager file, not a robot parameter file.
 #
 # The controller takes std_msgs/Float64MultiArray on /<controller>/commands; the node publishes
-# exactly that on effort_commands, so remap it:
+# exactly that on effort_commands, so remap it (from the workspace root):
 #
+#   ros2 run controller_manager spawner joint_state_broadcaster effort_controller
 #   ros2 run inverse_dynamics inverse_dynamics_node --ros-args \
-#     --params-file config/seed_robot.yaml -r effort_commands:=/effort_controller/commands
-#   ros2 run controller_manager spawner effort_controller
+#     --params-file src/inverse_dynamics/config/seed_robot.yaml \
+#     -r effort_commands:=/effort_controller/commands
+#
+# The joint_state_broadcaster publishes the /joint_states that the node reads.
 #
 # Float64MultiArray carries no joint names: `joints` below must list the model's joints in the
 # model's order (the node's `joints` parameter, here the seed robot's).

@@ -29,12 +29,15 @@ import json
 import math
 import sys
 
+from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.dynamics import (
     compile_kernels, COMPILING_MESSAGE, gravity_vector, inverse_dynamics, kernels_cached,
     mass_and_coriolis)
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 import numpy as np
+
+PROGRAM = 'compute_torques'
 
 
 def _parse_values(text: str, name: str, model) -> np.ndarray:
@@ -51,13 +54,16 @@ def _parse_values(text: str, name: str, model) -> np.ndarray:
     return np.array(values)
 
 
+VALUE_OPTIONS = ('--position', '--velocity', '--acceleration')
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``compute_torques``."""
-    parser = argparse.ArgumentParser(
-        prog='compute_torques',
+    parser = ArgumentParser(
+        prog=PROGRAM, value_options=VALUE_OPTIONS,
         description='Print the joint-space inertia matrix M, the Coriolis matrix C, the gravity '
                     'vector g and the efforts tau = M qdd + C qd + g of a robot at one state.',
-        epilog='Give negative values with "=": --position=-0.5,0.2 (units: rad, m, s).')
+        epilog='Values are comma-separated, e.g. --position=-0.5,0.2 (units: rad, m, s).')
     parser.add_argument('--params-file', required=True, metavar='FILE',
                         help="robot parameter YAML file (the node's --params-file)")
     parser.add_argument('--position', required=True, metavar='Q',
@@ -87,10 +93,10 @@ def main(argv=None) -> int:
     :param argv: arguments without the program name (default: ``sys.argv[1:]``).
     :return: the exit code: 0 on success, 1 on a configuration or value error.
     """
-    args = build_parser().parse_args(argv)
+    arguments = sys.argv[1:] if argv is None else argv
+    args = build_parser().parse_args(join_negative_values(arguments, VALUE_OPTIONS))
     if args.precision < 0:
-        print('compute_torques: error: --precision: must be >= 0', file=sys.stderr)
-        return 1
+        return fail(PROGRAM, '--precision: must be >= 0')
     try:
         model = load_model(args.params_file)
         zeros = ','.join(['0'] * model.dof)
@@ -98,17 +104,16 @@ def main(argv=None) -> int:
         qd = _parse_values(args.velocity or zeros, 'velocity', model)
         qdd = _parse_values(args.acceleration or zeros, 'acceleration', model)
     except ConfigError as error:
-        print(f'compute_torques: error: {error}', file=sys.stderr)
-        return 1
+        return fail(PROGRAM, error)
     for warning in model_warnings(model):
-        print(f'compute_torques: warning: {warning}', file=sys.stderr)
+        print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     if args.degrees:
         revolute = model.revolute_mask
         for values in (q, qd, qdd):
             values[revolute] = np.radians(values[revolute])
 
     if not kernels_cached():
-        print(f'compute_torques: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
+        print(f'{PROGRAM}: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
         compile_kernels()
     mass, coriolis = mass_and_coriolis(model, q, qd)
     gravity = gravity_vector(model, q)

@@ -24,15 +24,17 @@ which the node installs atomically or refuses.
 """
 
 import array
+import copy
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.model import (
-    check_gravity, ConfigError, DEFAULT_GRAVITY, JOINT_KEYS, RobotModel, TOP_LEVEL_KEYS)
+    check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, JOINT_KEYS, RobotModel,
+    TOP_LEVEL_KEYS)
 from inverse_dynamics.options import NODE_OPTIONS
 from inverse_dynamics.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
-    model_from_node_parameters, parameters_for_node, read_parameters_file)
+    model_from_node_parameters, model_parameters, parameters_for_node, read_parameters_file)
 from inverse_dynamics.urdf import model_from_urdf
 
 _DESCRIPTIONS = {key.name: key.description for key in TOP_LEVEL_KEYS + JOINT_KEYS}
@@ -109,13 +111,20 @@ def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
         if ignored:
             warnings.append(f'model_source is robot_description: ignoring the model parameters '
                             f'{", ".join(ignored)}')
-        names = ['gravity']
+        names = {'gravity'}
     else:
-        names = sorted(name for name in values if is_model_parameter(name))
+        # Every key of every joint, with its default where the file has none, so that each
+        # can be listed and set live.
+        joints = check_joint_names(values.get('joints'), f'{source}: joints')
+        model_parameters(values, source)  # joint names that collide with node parameters
+        for joint in joints:
+            for key in JOINT_KEYS:
+                if key.default is not None:
+                    values.setdefault(f'{joint}.{key.name}', copy.copy(key.default))
+        names = {name for name in values if is_model_parameter(name)}
     values.setdefault('gravity', list(DEFAULT_GRAVITY))
-    if 'gravity' not in names:
-        names.append('gravity')
-    return StartupValues(values=values, model_names=tuple(names), source=source,
+    names.add('gravity')
+    return StartupValues(values=values, model_names=tuple(sorted(names)), source=source,
                          notes=tuple(notes), warnings=tuple(warnings))
 
 

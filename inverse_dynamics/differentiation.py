@@ -26,6 +26,11 @@ from typing import Optional
 
 import numpy as np
 
+AUTO_GAP_FACTOR = 5.0  # automatic gap limit: this many median stamp steps
+_STEP_HISTORY = 32  # stamp steps the median is taken over
+_STEPS_BEFORE_LIMIT = 4  # an automatic limit needs this many steps to know the period
+_LIMIT_EVERY = 8  # commits between recomputations of the automatic limit
+
 
 class _BackwardDifference:
     """dx/dt ~ (x_k - x_{k-1}) / dt, low-passed; zero until two samples exist; staged updates."""
@@ -53,12 +58,16 @@ class _BackwardDifference:
             self._value[:] = 0.0
             self._samples = 1
             return self._value
-        raw = (x - self.previous) / dt
-        if self.samples == 1 or time_constant == 0.0:
-            # The first difference initializes the filter instead of ramping up from zero.
-            np.copyto(self._value, raw)
-        else:
-            np.copyto(self._value, self.value + (dt / (dt + time_constant)) * (raw - self.value))
+        # Finite inputs 1e308 apart overflow to inf: the caller drops a non-finite result, so
+        # numpy need not warn about it.
+        with np.errstate(over='ignore', invalid='ignore'):
+            raw = (x - self.previous) / dt
+            if self.samples == 1 or time_constant == 0.0:
+                # The first difference initializes the filter instead of ramping up from zero.
+                np.copyto(self._value, raw)
+            else:
+                np.copyto(self._value,
+                          self.value + (dt / (dt + time_constant)) * (raw - self.value))
         self._samples = 2
         return self._value
 
@@ -77,8 +86,11 @@ class Differentiator:
     the first-order low-pass y_k = y_{k-1} + dt_k / (dt_k + T) (x_k - y_{k-1}), T = 1 / (2 pi
     f_c) (backward-Euler discretization of 1 / (1 + T s)). An estimate is zero until two of its
     inputs exist. A stamp that goes backwards, repeats, or follows the previous one by more than
-    ``max_gap`` restarts both. Backward differences lag by half a sample: for a smooth
-    trajectory the acceleration error is about dt / 2 |d3q/dt3|.
+    the gap limit restarts both. The limit is ``max_gap``, or, when that is 0, automatic:
+    :data:`AUTO_GAP_FACTOR` times the median of the last 32 stamp steps, so that a 10 Hz
+    source with jittered stamps differentiates and a source that stalls restarts, whatever its
+    rate (no limit until four steps have been seen). Backward differences lag by half a
+    sample: for a smooth trajectory the acceleration error is about dt / 2 |d3q/dt3|.
 
     Per sample: :meth:`step`, then :meth:`velocity` and/or :meth:`acceleration`, then
     :meth:`commit` once the sample is accepted; a sample that is not committed (a dropped
@@ -91,12 +103,16 @@ class Differentiator:
 
         :param dof: number of joints.
         :param cutoff_hz: low-pass cut-off frequency [Hz]; 0 disables the filter.
-        :param max_gap: largest stamp step [s] to differentiate across; 0 means no limit.
+        :param max_gap: largest stamp step [s] to differentiate across; 0: automatic (see
+            above); ``math.inf``: no limit.
         """
         self._velocity = _BackwardDifference(dof)
         self._acceleration = _BackwardDifference(dof)
         self._stamp = None
         self._next_stamp = None
+        self._steps = np.zeros(_STEP_HISTORY)
+        self._step_count = 0
+        self._auto_limit_ns = None
         self.dt = None
         self.configure(cutoff_hz, max_gap)
 
@@ -105,10 +121,18 @@ class Differentiator:
         Change the filter and the gap limit without restarting.
 
         :param cutoff_hz: low-pass cut-off frequency [Hz]; 0 disables the filter.
-        :param max_gap: largest stamp step [s] to differentiate across; 0 means no limit.
+        :param max_gap: largest stamp step [s] to differentiate across; 0: automatic;
+            ``math.inf``: no limit.
         """
         self._time_constant = 1.0 / (2.0 * math.pi * cutoff_hz) if cutoff_hz > 0.0 else 0.0
-        self._max_gap_ns = max_gap * 1e9 if max_gap > 0.0 else None  # float: any size
+        self._automatic = max_gap == 0.0
+        self._max_gap_ns = max_gap * 1e9  # a float: any size, inf included
+
+    @property
+    def gap_limit(self) -> Optional[float]:
+        """Return the stamp step [s] beyond which differentiation restarts now (None: none)."""
+        limit = self._auto_limit_ns if self._automatic else self._max_gap_ns
+        return None if limit is None or math.isinf(limit) else limit * 1e-9
 
     def step(self, stamp_ns: int) -> Optional[str]:
         """
@@ -128,7 +152,8 @@ class Differentiator:
             return 'backwards'
         if step == 0:
             return 'repeated'
-        if self._max_gap_ns is not None and step > self._max_gap_ns:
+        limit = self._auto_limit_ns if self._automatic else self._max_gap_ns
+        if limit is not None and step > limit:
             return 'gap'
         self.dt = step * 1e-9
         return None
@@ -162,6 +187,14 @@ class Differentiator:
 
     def commit(self):
         """Accept the current sample: it becomes the one the next sample differences against."""
+        if self._stamp is not None and self._next_stamp > self._stamp:
+            # Gaps count too, so that the limit follows a source that slows down for good.
+            self._steps[self._step_count % _STEP_HISTORY] = self._next_stamp - self._stamp
+            self._step_count += 1
+            if (self._step_count == _STEPS_BEFORE_LIMIT
+                    or self._step_count % _LIMIT_EVERY == 0):
+                steps = self._steps[:min(self._step_count, _STEP_HISTORY)]
+                self._auto_limit_ns = AUTO_GAP_FACTOR * float(np.median(steps))
         self._stamp = self._next_stamp
         self._velocity.commit()
         self._acceleration.commit()

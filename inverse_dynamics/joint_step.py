@@ -46,6 +46,8 @@ DROP_REASONS = (
 )
 RESET_REASONS = ('backwards', 'repeated', 'gap')
 WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
+# Diagnostics warn when this share of a period's inputs (or more) restarted differentiation.
+RESET_SHARE_WARNING = 0.25
 # Diagnostic levels, as diagnostic_msgs/DiagnosticStatus numbers them.
 OK, WARN, ERROR = 0, 1, 2
 _INDEX_CACHE_SIZE = 64  # distinct JointState.name tuples remembered per configuration
@@ -222,7 +224,9 @@ class Statistics:
     The node's counters across configurations, its warning throttle and diagnostic values.
 
     Totals (:attr:`drops`, :attr:`resets`, :attr:`saturations`, :attr:`received`,
-    :attr:`published`) only grow; the diagnostics period restarts at each :meth:`report`.
+    :attr:`published`) only grow; the diagnostics period restarts at each :meth:`report`. The
+    per-message warnings (drops, stamp faults, saturation) share one throttle: at most one
+    line per :data:`WARNING_PERIOD`, which also counts what was held back since the last one.
     """
 
     def __init__(self):
@@ -233,22 +237,32 @@ class Statistics:
         self.descriptions = {'accepted': 0, 'rejected': 0}
         self.received = 0
         self.published = 0
-        self._log_after: Dict[str, float] = {}  # warning key -> monotonic time it may log again
+        self._log_after = 0.0  # monotonic time from which the next warning may be logged
+        self._held: Dict[str, int] = {}  # what happened since the last warning, by kind
         self._new_period(time.monotonic())
 
     def _new_period(self, now: float):
         self.period = {'start': now, 'received': 0, 'published': 0, 'dropped': 0,
-                       'saturated': 0, 'compute_ns': 0, 'compute_max_ns': 0}
+                       'saturated': 0, 'resets': 0, 'compute_ns': 0, 'compute_max_ns': 0}
 
-    def due(self, key: str) -> bool:
-        """Return whether the warning ``key`` may be logged now (once per WARNING_PERIOD)."""
-        # Throttled here, before the message is formatted: a flood of bad or saturated
-        # messages at 1 kHz must not pay for text that is then thrown away.
+    def _warning(self, kind: str, text) -> Optional[str]:
+        """
+        Count an event of ``kind``; return its warning if one is due, else None.
+
+        Throttled here, before the text is formatted: a flood of bad or saturated messages at
+        1 kHz must not pay for text that is then thrown away.
+        """
+        self._held[kind] = self._held.get(kind, 0) + 1
         now = time.monotonic()
-        if now < self._log_after.get(key, 0.0):
-            return False
-        self._log_after[key] = now + WARNING_PERIOD
-        return True
+        if now < self._log_after:
+            return None
+        self._log_after = now + WARNING_PERIOD
+        held, self._held = self._held, {}
+        held[kind] -= 1
+        others = ', '.join(f'{name} {count}' for name, count in held.items() if count)
+        summary = f'; also since the last warning: {others}' if others else ''
+        return f'{text()}{summary} (at most one warning per {WARNING_PERIOD:g} s; totals on ' \
+               '/diagnostics)'
 
     def received_one(self):
         """Count a received message."""
@@ -274,18 +288,16 @@ class Statistics:
         """
         self.drops[reason] += 1
         self.period['dropped'] += 1
-        if not self.due(reason):
-            return None
-        counts = ', '.join(f'{name} {count}' for name, count in self.drops.items() if count)
-        return f'dropped a joint_states message ({reason}): {detail}; dropped so far: {counts}'
+        return self._warning(f'dropped {reason}', lambda: (
+            f'dropped a joint_states message ({reason}): {detail}'))
 
     def reset(self, reason: str) -> Optional[str]:
         """Count a differentiation restart (a stamp fault); return the warning, if due."""
         self.resets[reason] += 1
-        if not self.due('reset'):
-            return None
-        return (f'header stamps ({reason}): differentiation restarted; resets so far: '
-                f'{self.resets}')
+        self.period['resets'] += 1
+        return self._warning(f'differentiation restarts ({reason})', lambda: (
+            f'header stamps ({reason}): differentiation restarted, the acceleration is 0 for '
+            'this message'))
 
     def saturate(self, joint_names, flags: np.ndarray) -> Optional[str]:
         """Count a message whose efforts were clipped at the flagged joints; return a warning."""
@@ -293,17 +305,17 @@ class Statistics:
         joints = [joint_names[i] for i in np.flatnonzero(flags)]
         for name in joints:
             self.saturations[name] = self.saturations.get(name, 0) + 1
-        if not self.due('saturated'):
-            return None
-        return (f'efforts saturated at the effort limits: {", ".join(joints)}; saturations so '
-                f'far: {self.saturations}')
+        return self._warning('saturated outputs', lambda: (
+            f'efforts saturated at the effort limits: {", ".join(joints)}'))
 
-    def report(self, model: Optional[RobotModel], options: Mapping[str, Any]):
+    def report(self, model: Optional[RobotModel], options: Mapping[str, Any],
+               gap_limit: Optional[float] = None):
         """
         Return the diagnostics of the period that ends now, and start a new period.
 
         :param model: the model in use (None: none yet).
         :param options: the node options in use.
+        :param gap_limit: the differentiator's gap limit in use [s] (None: none).
         :return: ``(level, message, values)``: :data:`OK`, :data:`WARN` or :data:`ERROR`, a
             summary, and (key, value) string pairs.
         """
@@ -319,6 +331,13 @@ class Statistics:
             level = WARN
             message = (f'{period["dropped"]} inputs dropped, {period["saturated"]} outputs '
                        'saturated in the last period')
+        elif (period['resets'] > 1
+              and period['resets'] >= RESET_SHARE_WARNING * period['received']):
+            level = WARN
+            message = (f'differentiation restarted on {period["resets"]} of '
+                       f'{period["received"]} inputs in the last period, so their acceleration '
+                       'is 0: check the header stamps (repeated, backwards or gaps) and '
+                       'max_stamp_gap')
         else:
             level, message = OK, 'ok'
         values = [
@@ -334,6 +353,7 @@ class Statistics:
                    for name in (model.joint_names if model is not None else ())]
         values += [(f'differentiation_resets.{reason}', str(count))
                    for reason, count in self.resets.items()]
+        values += [('stamp_gap_limit_s', 'none' if gap_limit is None else f'{gap_limit:.6g}')]
         values += [('model_joints', ', '.join(model.joint_names) if model is not None else '')]
         if options['model_source'] == 'robot_description':
             values += [(f'robot_description.{key}', str(count))

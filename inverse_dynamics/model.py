@@ -130,10 +130,8 @@ def check_vector(value, where: str, length: int = 3) -> np.ndarray:
     """
     Return ``value`` as a float64 array of ``length`` finite numbers, or raise ConfigError.
 
-    ROS 2 parameter arrays are homogeneous, so a list that mixes integers and floats is refused
-    here as rcl refuses it in a parameter file.
-
-    :param value: a list, tuple or 1-D array.
+    :param value: a list, tuple or 1-D array (integers are fine; a parameter file's arrays
+        must not mix them with floats, which :mod:`inverse_dynamics.params_file` checks).
     :param where: ``'<source>: <parameter>'`` for the message.
     :param length: the required number of elements.
     :return: a new array.
@@ -145,11 +143,7 @@ def check_vector(value, where: str, length: int = 3) -> np.ndarray:
     if len(value) != length:
         raise ConfigError(f'{where}: must be a list of {length} numbers, got {len(value)}: '
                           f'{value!r}')
-    numbers = [check_number(item, where) for item in value]
-    if {type(item) for item in value} == {int, float}:
-        raise ConfigError(f'{where}: mixes integers and floats, which a ROS 2 parameter cannot '
-                          f'hold; write every element as a float (e.g. 0.0), got {value!r}')
-    return np.array(numbers, dtype=float)
+    return np.array([check_number(item, where) for item in value], dtype=float)
 
 
 def check_gravity(value, where: str) -> np.ndarray:

@@ -262,6 +262,10 @@ class InverseDynamicsNode(Node):
         self._install(pending[1])
         changed = ', '.join(f'{parameter.name}={parameter.value!r}' for parameter in parameters)
         self._logger.info(f'parameters changed: {changed}')
+        links = any(parameter.name in ('base_link', 'tip_link') for parameter in parameters)
+        if self._description is None and links:
+            self._logger.info('no robot_description received yet: base_link and tip_link '
+                              'will be checked and used when one arrives')
 
     def _on_robot_description(self, message: String):
         had_model = self._step is not None
@@ -270,8 +274,14 @@ class InverseDynamicsNode(Node):
                                       message.data)
         except Exception as error:  # a bad description must never stop the node
             self._statistics.descriptions['rejected'] += 1
-            keeping = 'keeping the previous model' if had_model else 'still no model'
-            self._logger.error(f'robot_description rejected ({keeping}): {error}')
+            if had_model:
+                self._logger.error(f'robot_description rejected (keeping the previous model): '
+                                   f'{error}')
+            else:
+                # Held, so that a base_link or tip_link change converts it again.
+                self._description = message.data
+                self._logger.error(f'robot_description rejected (still no model): {error}; '
+                                   'a base_link or tip_link change converts it again')
             return
         self._statistics.descriptions['accepted'] += 1
         self._description = message.data
@@ -356,8 +366,10 @@ class InverseDynamicsNode(Node):
     def diagnostic_status(self) -> DiagnosticStatus:
         """Return the status of the last period and the totals, and start a new period."""
         configuration = self._configuration
-        level, text, values = self._statistics.report(configuration.model,
-                                                      configuration.options)
+        differentiator = self._differentiator
+        level, text, values = self._statistics.report(
+            configuration.model, configuration.options,
+            None if differentiator is None else differentiator.gap_limit)
         status = DiagnosticStatus()
         status.name = f'{self._name}: inverse dynamics'
         status.hardware_id = (configuration.model.source if configuration.model is not None

@@ -114,9 +114,11 @@ NODE_OPTIONS = (
         'accelerations; 0 disables the filter.',
         minimum=0.0),
     NodeOption(
-        'max_stamp_gap', 0.1,
+        'max_stamp_gap', 0.0,
         'Largest header stamp step [s] across which differentiation continues; a larger gap, '
-        'a repeated or a backwards stamp restarts it (0: no limit on the gap).',
+        'a repeated or a backwards stamp restarts it. 0 (default): automatic, 5 times the '
+        'median step of the last 32 inputs, so any input rate works; a large value such as '
+        '1e9: never restart on a gap.',
         minimum=0.0),
     NodeOption(
         'include_inertia', True, 'Add the inertial term M(q) qdd to the published efforts.'),

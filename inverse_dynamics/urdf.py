@@ -398,8 +398,9 @@ class _Tree:
                 break
             branch = links[0]
         raise ConfigError(f'{self.source}: the tree has several movable paths below link '
-                          f'{base!r}, branching at link {branch!r}; choose the tip link: one of '
-                          f'{", ".join(ends)}, or {branch!r} or a link above it (the movable '
+                          f'{base!r}, branching at link {branch!r}; choose the tip link '
+                          "(urdf_to_params --tip LINK, or the node's tip_link parameter): one "
+                          f'of {", ".join(ends)}, or {branch!r} or a link above it (the movable '
                           'joints past the tip are then locked)')
 
 

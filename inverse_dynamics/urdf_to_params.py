@@ -29,6 +29,7 @@ import argparse
 import os
 import sys
 
+from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.model import (
     check_gravity, ConfigError, DEFAULT_GRAVITY, model_to_parameters, model_warnings)
 from inverse_dynamics.params_file import float_text, format_parameter_file, write_text_file
@@ -47,8 +48,8 @@ def _parse_gravity(text: str):
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``urdf_to_params``."""
-    parser = argparse.ArgumentParser(
-        prog=PROGRAM,
+    parser = ArgumentParser(
+        prog=PROGRAM, value_options=('--gravity',),
         description='Convert the serial chain of a URDF (from --base to --tip) into the '
                     'inverse_dynamics parameter YAML file: fixed joints are merged, movable '
                     'joints past the tip are locked at zero and their bodies lumped into the '
@@ -69,17 +70,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _join_values(argv):
-    """Turn ``--gravity -1,0,0`` into ``--gravity=-1,0,0``, which argparse would refuse."""
-    joined, rest = [], list(argv)
-    while rest:
-        argument = rest.pop(0)
-        if argument == '--gravity' and rest:
-            argument = f'--gravity={rest.pop(0)}'
-        joined.append(argument)
-    return joined
-
-
 def _read(path: str):
     if path == '-':
         return sys.stdin.buffer.read(), '<stdin>'
@@ -98,7 +88,8 @@ def main(argv=None) -> int:
     :param argv: arguments without the program name (default: ``sys.argv[1:]``).
     :return: the exit code: 0 on success, 1 on an error (one line on stderr).
     """
-    args = build_parser().parse_args(_join_values(sys.argv[1:] if argv is None else argv))
+    args = build_parser().parse_args(join_negative_values(
+        sys.argv[1:] if argv is None else argv, ('--gravity',)))
     try:
         gravity = _parse_gravity(args.gravity)
         xml, name = _read(args.urdf)
@@ -122,8 +113,7 @@ def main(argv=None) -> int:
         else:
             sys.stdout.write(text)
     except ConfigError as error:
-        print(f'{PROGRAM}: error: {error}', file=sys.stderr)
-        return 1
+        return fail(PROGRAM, error)
     for warning in model_warnings(model):
         print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     return 0

@@ -118,3 +118,20 @@ def test_usage_errors_exit_non_zero_without_traceback():
     assert result.returncode == 2
     assert 'the following arguments are required: --params-file' in result.stderr
     assert 'Traceback' not in result.stderr
+
+
+def test_negative_values_after_a_space_are_read_as_values():
+    spaced = run('--params-file', str(CONFIG / 'planar_2r.yaml'), '--position', '-0.5,-1e-1',
+                 '--velocity', '-.2,0', '--json')
+    joined = run('--params-file', str(CONFIG / 'planar_2r.yaml'), '--position=-0.5,-1e-1',
+                 '--velocity=-.2,0', '--json')
+    assert spaced.returncode == 0, spaced.stderr
+    assert json.loads(spaced.stdout) == json.loads(joined.stdout)
+
+
+def test_a_value_option_without_a_value_says_how_to_write_one():
+    result = run('--params-file', SEED, '--position')
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[-1] == (
+        'compute_torques: error: argument --position: expected one argument (give a value '
+        'list after it, and write negative values with "=": --position=-0.5,0.2)')

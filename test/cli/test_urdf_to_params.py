@@ -133,7 +133,8 @@ def test_stdin(tmp_path):
     (['missing.urdf'], 'missing.urdf: cannot read: No such file or directory'),
     ([FIXTURES / 'gripper.urdf'],
      "gripper.urdf: the tree has several movable paths below link 'world', branching at link "
-     "'hand'; choose the tip link: one of left_finger, right_finger, camera"),
+     "'hand'; choose the tip link (urdf_to_params --tip LINK, or the node's tip_link parameter): "
+     'one of left_finger, right_finger, camera'),
     ([FIXTURES / 'gripper.urdf', '--tip', 'nowhere'], "gripper.urdf: tip link 'nowhere': no such"),
     ([FIXTURES / 'gripper.urdf', '--base', 'hand', '--tip', 'upper_arm'],
      "gripper.urdf: tip link 'upper_arm' is not below base link 'hand'"),
@@ -230,3 +231,12 @@ def test_joint_names_that_rcl_reads_as_bools_or_numbers_stay_strings(tmp_path):
     typed = json.loads(result.stdout)
     assert typed['joints'] == ['STRING_ARRAY', ['y', 'inf']]
     assert typed['y.mass'] == ['DOUBLE', 1.0]
+
+
+def test_an_output_in_a_missing_directory_names_the_full_path_and_the_reason(tmp_path):
+    target = tmp_path / 'no_such_directory' / 'robot.yaml'
+    result = run(FIXTURES / 'massless.urdf', '--output', target)
+    assert result.returncode == 1
+    assert result.stderr.strip() == (f'urdf_to_params: error: {target}: cannot write: the '
+                                     f'directory {target.parent} does not exist')
+    assert list(tmp_path.iterdir()) == []

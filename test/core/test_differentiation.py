@@ -106,10 +106,72 @@ def test_stamp_faults_restart(stamp, reason):
     np.testing.assert_allclose(differentiator.acceleration(np.array([6.0])), [1.0 / 1e-6])
 
 
-def test_zero_max_gap_means_no_limit():
-    differentiator = Differentiator(1, max_gap=0.0)
+def test_infinite_max_gap_means_no_limit():
+    differentiator = Differentiator(1, max_gap=math.inf)
     differentiator.step(0)
     differentiator.acceleration(np.array([0.0]))
     differentiator.commit()
     assert differentiator.step(3600 * 10**9) is None
     np.testing.assert_allclose(differentiator.acceleration(np.array([3600.0])), [1.0])
+
+
+def _jittered_stamps(count, period_ns, jitter_ns, seed=5):
+    rng = np.random.default_rng(seed)
+    return np.cumsum(period_ns + rng.integers(-jitter_ns, jitter_ns + 1, count)) + 10**9
+
+
+def test_automatic_gap_limit_differentiates_a_jittered_10_hz_source():
+    # joint_state_publisher's 10 Hz with real stamps: steps just over and under 0.1 s.
+    differentiator = Differentiator(1)
+    resets = []
+    for k, stamp in enumerate(_jittered_stamps(200, 100_000_000, 15_000_000)):
+        resets.append(differentiator.step(int(stamp)))
+        differentiator.acceleration(np.array([0.5 * k]))
+        differentiator.commit()
+    assert resets == [None] * 200
+    assert 0.45 < differentiator.gap_limit < 0.55  # 5 median steps
+
+
+def test_automatic_gap_limit_restarts_on_a_real_gap_and_follows_a_new_rate():
+    differentiator = Differentiator(1)
+    stamp, reasons = 0, []
+    periods = [1_000_000] * 40 + [2_000_000_000] + [100_000_000] * 40  # 1 kHz, a stall, 10 Hz
+    for period in periods:
+        stamp += period
+        reasons.append(differentiator.step(stamp))
+        differentiator.acceleration(np.array([1.0]))
+        differentiator.commit()
+    assert reasons[:40] == [None] * 40
+    assert reasons[40] == 'gap'  # 2 s after steps of 1 ms
+    # The slower rate counts as gaps until it is the median, then differentiates.
+    assert reasons[41] == 'gap'
+    assert reasons[-20:] == [None] * 20
+    assert differentiator.gap_limit == pytest.approx(0.5)
+
+
+def test_no_automatic_limit_before_the_period_is_known():
+    differentiator = Differentiator(1)
+    for stamp in (0, 10**6, 10**10):  # two steps only: 1 ms, then 10 s
+        assert differentiator.step(stamp) is None
+        differentiator.acceleration(np.array([0.0]))
+        differentiator.commit()
+    assert differentiator.gap_limit is None
+
+
+def test_a_fixed_gap_limit_wins_over_the_automatic_one():
+    differentiator = Differentiator(1, max_gap=0.2)
+    assert differentiator.gap_limit == pytest.approx(0.2)
+
+
+def test_overflowing_differences_give_inf_without_a_numpy_warning():
+    import warnings
+
+    differentiator = Differentiator(1)
+    differentiator.step(0)
+    differentiator.velocity(np.array([1e308]))
+    differentiator.commit()
+    differentiator.step(1000)
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        velocity = differentiator.velocity(np.array([-1e308]))
+    assert np.isinf(velocity[0])

@@ -97,8 +97,6 @@ MALFORMED = [
      'shoulder.axis: must be a list of 3 numbers, got 2'),
     ('axis not a list', _changed('shoulder.axis', 1.0),
      'shoulder.axis: must be a list of 3 numbers'),
-    ('mixed int and float list', _changed('shoulder.origin_xyz', [0.0, 0, 1]),
-     'shoulder.origin_xyz: mixes integers and floats'),
     ('gravity of wrong length', _changed('gravity', [0.0, -9.81]),
      'gravity: must be a list of 3 numbers, got 2'),
     ('inertia not positive semi-definite', _changed('shoulder.inertia.ixy', 0.5),
@@ -152,6 +150,17 @@ def test_integers_are_accepted_where_floats_are_expected():
     model = model_from_parameters(flatten_parameters(tree), 'ints.yaml')
     assert model.joints[0].mass == 2.0
     assert model.gravity.dtype == np.float64
+
+
+def test_a_robot_file_may_not_mix_integers_and_floats_in_an_array(tmp_path):
+    # rcl refuses such an array in a parameter file, so the tools refuse it too.
+    tree = _changed('shoulder.origin_xyz', [0.0, 0, 1])
+    path = _write(tmp_path, yaml.safe_dump({'/**': {'ros__parameters': tree}}))
+    with pytest.raises(ConfigError, match=r'shoulder\.origin_xyz: mixes integers and floats, '
+                                          'which a ROS 2 parameter cannot hold'):
+        load_model(path)
+    # The Python API takes any numbers.
+    assert model_from_parameters(tree).joints[0].origin_xyz.tolist() == [0.0, 0.0, 1.0]
 
 
 def test_axis_is_normalised():

@@ -393,7 +393,8 @@ ERRORS = [
     ('ambiguous_tip', robot(*ARM, link('left'), link('right'), joint('gl', 'b', 'left'),
                             joint('gr', 'b', 'right')), {},
      "robot.urdf: the tree has several movable paths below link 'base', branching at link "
-     "'b'; choose the tip link: one of left, right, or 'b' or a link above it"),
+     "'b'; choose the tip link (urdf_to_params --tip LINK, or the node's tip_link parameter): "
+     "one of left, right, or 'b' or a link above it"),
     ('no_movable_joint', robot(link('base'), link('a'), joint('j', 'base', 'a', kind='fixed')),
      {}, "robot.urdf: no movable joint below base link 'base'"),
     ('nan_origin', robot(*ARM[:3], joint('j1', 'base', 'a', body='<origin xyz="0 nan 0"/>'),
@@ -494,3 +495,12 @@ def test_bodies_that_never_enter_the_model_are_not_checked():
                           'joint name="lidar_mount" type="fixed"><parent link="b"/>')
     with pytest.raises(ConfigError, match="link 'lidar': inertial inertia: must be positive"):
         convert_urdf(carried, base_link='base', source='robot.urdf')
+
+
+def test_the_shipped_planar_urdf_is_the_shipped_planar_robot():
+    from inverse_dynamics import load_model, model_to_parameters
+
+    xml = (FIXTURES.parent.parent / 'config' / 'planar_2r.urdf').read_text(encoding='utf-8')
+    converted = model_from_urdf(xml, gravity=(0.0, -9.81, 0.0))
+    shipped = load_model(FIXTURES.parent.parent / 'config' / 'planar_2r.yaml')
+    assert model_to_parameters(converted) == model_to_parameters(shipped)

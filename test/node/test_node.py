@@ -428,3 +428,70 @@ def test_a_parameter_file_that_reaches_nothing_is_an_error_despite_overrides(ros
     with pytest.raises(ConfigError, match=expected):
         start_node(ros, {'acceleration_source': 'zero'}, namespace='/left_arm',
                    params_file=str(plain))
+
+
+def test_every_model_key_is_declared_and_can_be_set_live(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    declared = set(node._parameters)
+    for joint in JOINTS:  # keys that seed_robot.yaml does not write
+        for key in ('effort_limit', 'origin_rpy', 'inertia.ixx', 'inertia.ixy', 'com'):
+            assert f'{joint}.{key}' in declared, f'{joint}.{key}'
+    assert node.get_parameter('joint1.effort_limit').value == float('inf')
+    changes = {'joint1.effort_limit': 5.0, 'joint3.origin_rpy': [0.0, 0.2, 0.0],
+               'joint2.inertia.ixx': 0.02, 'joint5.com': [0.1, 0.1, -0.1]}
+    results = node.set_parameters([Parameter(name, value=value)
+                                   for name, value in changes.items()])
+    assert all(result.successful for result in results), [r.reason for r in results]
+    expected = inverse_dynamics(model_from_node_parameters(seed_parameters(**changes)), Q, QD,
+                                np.zeros(6))
+    expected[0] = min(expected[0], 5.0)
+    assert_answer(probe.exchange(joint_state()), expected)
+
+
+def _jittered_stream(probe, count, period_ns, jitter_ns, gap_every=0):
+    """Publish the seed state with ramping velocities; return stamps, velocities, answers."""
+    rng = np.random.default_rng(9)
+    stamp, stamps, velocities, answers = 7_000_000_000, [], [], []
+    for k in range(count):
+        stamp += period_ns + int(rng.integers(-jitter_ns, jitter_ns + 1))
+        if gap_every and k % gap_every == gap_every - 1:
+            stamp += 50 * period_ns
+        qd = QD + 0.01 * k
+        message = joint_state(qd=qd, stamp_ns=stamp)
+        answers.append(probe.connect(message) if k == 0 else probe.exchange(message))
+        stamps.append(stamp)
+        velocities.append(qd)
+    return stamps, velocities, answers
+
+
+def test_a_10_hz_source_with_jittered_stamps_is_differentiated(make_node):
+    node, probe = make_node(SEED)
+    stamps, velocities, answers = _jittered_stream(probe, 30, 100_000_000, 15_000_000)
+    for k in range(2, 30):
+        qdd = (velocities[k] - velocities[k - 1]) / ((stamps[k] - stamps[k - 1]) * 1e-9)
+        assert np.abs(qdd).max() > 0.05
+        assert_answer(answers[k], inverse_dynamics(SEED_MODEL, Q, velocities[k], qdd),
+                      qd=velocities[k])
+    assert node.reset_counts == {'backwards': 0, 'repeated': 0, 'gap': 0}
+
+
+@pytest.mark.parametrize('stream, reason', [
+    # stalls of 0.5 s in a 100 Hz stream, every third message
+    ({'period_ns': 10_000_000, 'jitter_ns': 1_000_000, 'gap_every': 3}, 'gap'),
+    # a driver that leaves the stamps at zero
+    ({'period_ns': 0, 'jitter_ns': 0}, 'repeated'),
+])
+def test_a_source_with_real_gaps_or_no_stamps_raises_warn(make_node, stream, reason):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    node, probe = make_node(seed_parameters(diagnostics_period=3600.0))
+    node.diagnostic_status()  # start a period now
+    _jittered_stream(probe, 30, **stream)
+    assert node.reset_counts[reason] >= 9
+    status = node.diagnostic_status()
+    assert status.level == DiagnosticStatus.WARN
+    assert status.message.startswith('differentiation restarted on ')
+    assert 'check the header stamps' in status.message
+    assert node.diagnostic_status().level == DiagnosticStatus.OK  # a quiet period is fine

@@ -159,8 +159,9 @@ def test_invalid_configuration_exits_with_one_error_line(tmp_path, node_process)
     errors = [line for line in process.stderr_path.read_text().splitlines()
               if 'error' in line.lower()]
     assert len(errors) == 1, process.output
-    assert 'joint2.mass: must be >= 0' in errors[0]
-    assert 'got -1.0' in errors[0]
+    # named as the tools name it: the file, then the parameter
+    assert errors[0] == (f'inverse_dynamics_node: error: {bad}: joint2.mass: must be >= 0 (0 '
+                         'for a massless link), got -1.0')
     assert 'Traceback' not in process.output
 
 
@@ -173,13 +174,34 @@ def test_unknown_mode_exits_with_its_name(node_process):
     assert 'Traceback' not in process.output
 
 
-def test_unparsable_parameter_file_exits_without_traceback(tmp_path, node_process):
+def test_mixed_array_in_a_parameter_file_is_explained(tmp_path, node_process):
     bad = tmp_path / 'mixed.yaml'
     bad.write_text('inverse_dynamics:\n  ros__parameters:\n    gravity: [0, 0, -9.81]\n')
     process = node_process('--params-file', str(bad))
-    assert process.wait() != 0
-    assert 'mixed.yaml' in process.stderr_path.read_text()
+    assert process.wait() == 1
+    assert process.stderr_path.read_text().strip() == (
+        f'inverse_dynamics_node: error: {bad}: gravity: mixes integers and floats, which a ROS 2 '
+        'parameter cannot hold; write every element as a float (e.g. 0.0), got [0, 0, -9.81]')
     assert 'Traceback' not in process.output
+
+
+def test_missing_parameter_file_is_named_before_rcl_reads_it(tmp_path, node_process):
+    missing = tmp_path / 'no_such_robot.yaml'
+    process = node_process('--params-file', str(missing))
+    assert process.wait() == 1
+    assert process.stderr_path.read_text().strip() == (
+        f'inverse_dynamics_node: error: {missing}: cannot read: No such file or directory')
+
+
+def test_a_urdf_as_parameter_file_points_at_the_two_ways_to_use_it(tmp_path, node_process):
+    urdf = tmp_path / 'arm.urdf'
+    urdf.write_text('<?xml version="1.0"?>\n<robot name="arm"><link name="base"/></robot>\n')
+    process = node_process('--params-file', str(urdf))
+    assert process.wait() == 1
+    assert process.stderr_path.read_text().strip() == (
+        f'inverse_dynamics_node: error: {urdf}: is XML (a URDF?), not a ROS 2 parameter file: '
+        'convert it with "urdf_to_params arm.urdf --output robot.yaml", or run the node with '
+        '-p model_source:=robot_description and publish the URDF on robot_description')
 
 
 def test_renamed_and_namespaced_node_reads_the_shipped_file(ros, node_process):
