@@ -221,3 +221,24 @@ def test_statistics_count_throttle_and_report():
     assert values['messages_received'] == '1'
     assert values['velocity_source'] == 'message'
     assert statistics.report(None, options)[0] == ERROR
+
+
+def test_one_warning_throttle_for_all_reasons_counts_what_it_held_back(monkeypatch):
+    import inverse_dynamics.joint_step as joint_step
+
+    now = [100.0]
+    monkeypatch.setattr(joint_step.time, 'monotonic', lambda: now[0])
+    statistics = Statistics()
+    assert statistics.drop('missing_joint', 'missing model joints: joint3') is not None
+    # Different reasons within the period: held back, not one line each.
+    assert statistics.drop('non_finite', 'non-finite position') is None
+    assert statistics.reset('gap') is None
+    assert statistics.saturate(JOINTS, np.array([True] + [False] * 5)) is None
+    assert statistics.drop('non_finite', 'non-finite velocity') is None
+    now[0] += joint_step.WARNING_PERIOD
+    warning = statistics.drop('duplicate_names', 'duplicate joint names: joint2')
+    assert warning == (
+        'dropped a joint_states message (duplicate_names): duplicate joint names: joint2; also '
+        'since the last warning: dropped non_finite 2, differentiation restarts (gap) 1, '
+        'saturated outputs 1 (at most one warning per 5 s; totals on /diagnostics)')
+    assert statistics.drops['non_finite'] == 2 and statistics.resets['gap'] == 1
