@@ -31,8 +31,8 @@ import sys
 
 from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.dynamics import (
-    compile_kernels, COMPILING_MESSAGE, gravity_vector, inverse_dynamics, kernels_cached,
-    mass_and_coriolis)
+    compile_kernels, COMPILING_MESSAGE, friction_vector, gravity_vector, inverse_dynamics,
+    kernels_cached, mass_and_coriolis)
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 import numpy as np
@@ -62,7 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog=PROGRAM, value_options=VALUE_OPTIONS,
         description='Print the joint-space inertia matrix M, the Coriolis matrix C, the gravity '
-                    'vector g and the efforts tau = M qdd + C qd + g of a robot at one state.',
+                    'vector g, the friction efforts f and tau = M qdd + C qd + g + f of a robot '
+                    "at one state (M with the drives' armature, the payload of the robot file).",
         epilog='Values are comma-separated, e.g. --position=-0.5,0.2 (units: rad, m, s).')
     parser.add_argument('--params-file', required=True, metavar='FILE',
                         help="robot parameter YAML file (the node's --params-file)")
@@ -77,7 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--precision', type=int, default=4, metavar='N',
                         help='decimals in the text output (default: 4)')
     parser.add_argument('--json', action='store_true',
-                        help='print one JSON object (joint_names, M, C, g, tau; full precision)')
+                        help='print one JSON object (joint_names, M, C, g, friction, tau; full '
+                        'precision)')
     return parser
 
 
@@ -117,6 +119,7 @@ def main(argv=None) -> int:
         compile_kernels()
     mass, coriolis = mass_and_coriolis(model, q, qd)
     gravity = gravity_vector(model, q)
+    friction = friction_vector(model, qd)
     tau = inverse_dynamics(model, q, qd, qdd)
     if args.json:
         print(json.dumps({
@@ -124,11 +127,13 @@ def main(argv=None) -> int:
             'M': mass.tolist(),
             'C': coriolis.tolist(),
             'g': gravity.tolist(),
+            'friction': friction.tolist(),
             'tau': tau.tolist(),
         }))
         return 0
     print('joints: ' + ' '.join(model.joint_names))
-    for label, value in (('M', mass), ('C', coriolis), ('g', gravity), ('tau', tau)):
+    for label, value in (('M', mass), ('C', coriolis), ('g', gravity), ('f', friction),
+                         ('tau', tau)):
         text = _format_matrix(value, args.precision)
         if value.ndim == 2:
             print(f'{label} =\n{text}')

@@ -29,15 +29,18 @@ from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.model import (
-    check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, JOINT_KEYS, RobotModel,
-    TOP_LEVEL_KEYS)
+    check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS, JOINT_KEYS,
+    payload_from_parameters, PAYLOAD_KEYS, RobotModel, TOP_LEVEL_KEYS, with_payload)
 from inverse_dynamics.options import NODE_OPTIONS
 from inverse_dynamics.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
     model_from_node_parameters, model_parameters, parameters_for_node, read_parameters_file)
 from inverse_dynamics.urdf import model_from_urdf
 
-_DESCRIPTIONS = {key.name: key.description for key in TOP_LEVEL_KEYS + JOINT_KEYS}
+_DESCRIPTION_MODE_KEYS = frozenset(['gravity'] + [key.name for key in PAYLOAD_KEYS])
+_MODE_INDEPENDENT_KEYS = tuple(key for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS
+                               if key.name in _DESCRIPTION_MODE_KEYS)
+_DESCRIPTIONS = {key.name: key.description for key in TOP_LEVEL_KEYS + JOINT_KEYS + PAYLOAD_KEYS}
 
 
 def plain(value):
@@ -107,11 +110,11 @@ def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
         notes.append(f'no --params-file and no joints parameter: using the default robot {path}')
     if robot_description:
         ignored = sorted(name for name in values if is_model_parameter(name)
-                         and name != 'gravity')
+                         and name not in _DESCRIPTION_MODE_KEYS)
         if ignored:
             warnings.append(f'model_source is robot_description: ignoring the model parameters '
                             f'{", ".join(ignored)}')
-        names = {'gravity'}
+        names = set()
     else:
         # Every key of every joint, with its default where the file has none, so that each
         # can be listed and set live.
@@ -122,8 +125,10 @@ def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
                 if key.default is not None:
                     values.setdefault(f'{joint}.{key.name}', copy.copy(key.default))
         names = {name for name in values if is_model_parameter(name)}
-    values.setdefault('gravity', list(DEFAULT_GRAVITY))
-    names.add('gravity')
+    # Gravity and the payload are parameters in either mode (a URDF has neither).
+    for key in _MODE_INDEPENDENT_KEYS:
+        values.setdefault(key.name, copy.copy(key.default))
+        names.add(key.name)
     return StartupValues(values=values, model_names=tuple(sorted(names)), source=source,
                          notes=tuple(notes), warnings=tuple(warnings))
 
@@ -177,4 +182,23 @@ def configure(values: Mapping[str, Any], model_names: Sequence[str], source: str
         model = model_from_urdf(description, options['base_link'] or None,
                                 options['tip_link'] or None, gravity=gravity,
                                 source='robot_description')
+        model = with_payload(model, payload_from_parameters(model, values, source))
     return Configuration(options=options, model=model)
+
+
+def payload_parameters(message) -> Dict[str, Any]:
+    """
+    Return the ``payload.*`` parameter values of a ``geometry_msgs/InertiaStamped``.
+
+    :param message: the message (or any object with its fields): ``inertia.m`` [kg],
+        ``inertia.com`` [m] and ``inertia.ixx`` .. ``izz`` [kg m^2] about the centre of mass,
+        in the frame ``header.frame_id`` (empty: the last joint).
+    :return: parameter name -> value, for one atomic parameter change.
+    """
+    inertia = message.inertia
+    values = {'payload.mass': float(inertia.m),
+              'payload.com': [float(inertia.com.x), float(inertia.com.y), float(inertia.com.z)],
+              'payload.joint': str(message.header.frame_id)}
+    for key in INERTIA_KEYS:
+        values[f'payload.inertia.{key}'] = float(getattr(inertia, key))
+    return values

@@ -40,7 +40,8 @@ import array
 import math
 import weakref
 
-from inverse_dynamics.model import make_joint, make_model, RobotModel, rpy_to_matrix
+from inverse_dynamics.model import (
+    combine_bodies, make_joint, make_model, RobotModel, rpy_to_matrix)
 from numba import njit
 import numpy as np
 
@@ -60,20 +61,33 @@ _PRISMATIC = 15    # 1.0 for a prismatic joint, 0.0 for a revolute one
 _MASS = 16         # link mass [kg]
 _COM = 17          # 3: link centre of mass in the joint frame [m]
 _INERTIA = 20      # 9: link inertia about the CoM in the joint frame, row-major [kg m^2]
-_WIDTH = 29
+_ARMATURE = 29     # reflected rotor inertia [kg m^2 | kg]
+_VISCOUS = 30      # viscous friction [N m s/rad | N s/m]
+_COULOMB = 31      # Coulomb friction [N m | N]
+_SMOOTHING = 32    # velocity scale of the Coulomb tanh [rad/s | m/s]
+_WIDTH = 33
 
 
 def _pack(model: RobotModel) -> np.ndarray:
-    """Return the read-only packed rows of ``model`` (see the layout above)."""
+    """Return the read-only packed rows of ``model`` (see the layout above), payload merged."""
     rows = np.zeros((model.dof, _WIDTH))
-    for row, joint in zip(rows, model.joints):
+    payload = model.payload
+    for index, (row, joint) in enumerate(zip(rows, model.joints)):
+        mass, com, inertia = joint.mass, joint.com, joint.inertia
+        if payload is not None and payload.joint == index:
+            mass, com, inertia = combine_bodies(
+                ((mass, com, inertia), (payload.mass, payload.com, payload.inertia)))
         row[_ROTATION:_ROTATION + 9] = rpy_to_matrix(joint.origin_rpy).ravel()
         row[_TRANSLATION:_TRANSLATION + 3] = joint.origin_xyz
         row[_AXIS:_AXIS + 3] = joint.axis
         row[_PRISMATIC] = 1.0 if joint.is_prismatic else 0.0
-        row[_MASS] = joint.mass
-        row[_COM:_COM + 3] = joint.com
-        row[_INERTIA:_INERTIA + 9] = joint.inertia.ravel()
+        row[_MASS] = mass
+        row[_COM:_COM + 3] = com
+        row[_INERTIA:_INERTIA + 9] = np.asarray(inertia).ravel()
+        row[_ARMATURE] = joint.armature
+        row[_VISCOUS] = joint.viscous_friction
+        row[_COULOMB] = joint.coulomb_friction
+        row[_SMOOTHING] = joint.smoothing_velocity
     rows.flags.writeable = False
     return rows
 
@@ -213,6 +227,25 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
             tau[i] = row[_AXIS] * fx + row[_AXIS + 1] * fy + row[_AXIS + 2] * fz
         else:
             tau[i] = row[_AXIS] * nx + row[_AXIS + 1] * ny + row[_AXIS + 2] * nz
+        tau[i] += row[_ARMATURE] * qdd[i]
+
+
+@njit(**_JIT)
+def _add_friction(packed, qd, tau):
+    """Add the drives' friction viscous qd + coulomb tanh(qd / s) to tau."""
+    for i in range(tau.shape[0]):
+        row = packed[i]
+        velocity = qd[i]
+        tau[i] += row[_VISCOUS] * velocity
+        if row[_COULOMB] != 0.0:
+            tau[i] += row[_COULOMB] * math.tanh(velocity / row[_SMOOTHING])
+
+
+@njit(**_JIT)
+def _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau):
+    """Write into tau the RNEA (armature included) plus the friction at friction_qd."""
+    _rnea(packed, gravity, q, qd, qdd, tau)
+    _add_friction(packed, friction_qd, tau)
 
 
 @njit(**_JIT)
@@ -334,6 +367,7 @@ def _mass_product(packed, rot, pos, accel, direction, value, tangent):
         else:
             value[i] = row[_AXIS] * nx + row[_AXIS + 1] * ny + row[_AXIS + 2] * nz
             tangent[i] = row[_AXIS] * dnx + row[_AXIS + 1] * dny + row[_AXIS + 2] * dnz
+        value[i] += row[_ARMATURE] * accel[i]  # a constant: no tangent
 
 
 @njit(**_JIT)
@@ -388,9 +422,9 @@ def _mass_and_coriolis(packed, q, qd, mass, coriolis):
 
 
 @njit(cache=True, nogil=True)  # long-running: other Python threads may go on meanwhile
-def _rnea_batch(packed, gravity, q, qd, qdd, tau):
+def _rnea_batch(packed, gravity, q, qd, qdd, friction_qd, tau):
     for k in range(q.shape[0]):
-        _rnea(packed, gravity, q[k], qd[k], qdd[k], tau[k])
+        _actuated_rnea(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], tau[k])
 
 
 @njit(**_JIT)
@@ -415,9 +449,9 @@ def gather_finite(source, index, out):
 
 
 @njit(**_JIT)
-def _saturated_rnea(packed, gravity, q, qd, qdd, limits, tau, saturated):
-    """Write the RNEA clipped to +-limits into tau; return the clipped count, -1 if not finite."""
-    _rnea(packed, gravity, q, qd, qdd, tau)
+def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, saturated):
+    """Write tau clipped to +-limits into tau; return the clipped count, -1 if not finite."""
+    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
     for i in range(tau.shape[0]):
         if not math.isfinite(tau[i]):
             return -1
@@ -466,24 +500,24 @@ class PreparedModel:
         self._packed = _pack(model)
         self._gravity = model.gravity
 
-    def gravity(self, include_gravity: bool = True) -> np.ndarray:
-        """Return the gravity vector the kernels use [m/s^2]: the model's, or zeros."""
-        return self._gravity if include_gravity else _ZERO_GRAVITY
-
-    def inverse_dynamics_into(self, q, qd, qdd, tau, include_gravity: bool = True):
+    def inverse_dynamics_into(self, q, qd, qdd, friction_qd, tau, include_gravity: bool = True):
         """
-        Write tau = M(q) qdd + C(q, qd) qd + g(q) into ``tau`` (unchecked).
+        Write tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f into ``tau`` (unchecked).
+
+        M includes the armature; tau_f is the friction at ``friction_qd`` (pass ``qd``, or
+        zeros to leave friction out; passing zeros as ``qd`` leaves C qd out).
 
         :param q: joint positions [rad | m].
-        :param qd: joint velocities [rad/s | m/s].
+        :param qd: joint velocities of the rigid-body terms [rad/s | m/s].
         :param qdd: joint accelerations [rad/s^2 | m/s^2].
+        :param friction_qd: joint velocities of the friction term [rad/s | m/s].
         :param tau: output efforts [N m | N].
         :param include_gravity: add g(q).
         """
-        _rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
-              q, qd, qdd, tau)
+        _actuated_rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
+                       q, qd, qdd, friction_qd, tau)
 
-    def saturated_inverse_dynamics(self, q, qd, qdd, tau, saturated,
+    def saturated_inverse_dynamics(self, q, qd, qdd, friction_qd, tau, saturated,
                                    include_gravity: bool = True) -> int:
         """
         Write tau clipped to the effort limits into ``tau`` (unchecked); flag clipped joints.
@@ -491,8 +525,9 @@ class PreparedModel:
         Any buffer of float64 works for the vectors (numpy arrays, views of ``array.array``).
 
         :param q: joint positions [rad | m].
-        :param qd: joint velocities [rad/s | m/s].
+        :param qd: joint velocities of the rigid-body terms [rad/s | m/s].
         :param qdd: joint accelerations [rad/s^2 | m/s^2].
+        :param friction_qd: joint velocities of the friction term [rad/s | m/s].
         :param tau: output efforts [N m | N].
         :param saturated: output bool array, true where tau was clipped.
         :param include_gravity: add g(q).
@@ -500,12 +535,18 @@ class PreparedModel:
             is clipped and ``saturated`` is unchanged).
         """
         return _saturated_rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
-                               q, qd, qdd, self.effort_limits, tau, saturated)
+                               q, qd, qdd, friction_qd, self.effort_limits, tau, saturated)
 
-    def inverse_dynamics_batch_into(self, q, qd, qdd, tau, include_gravity: bool = True):
+    def inverse_dynamics_batch_into(self, q, qd, qdd, friction_qd, tau,
+                                    include_gravity: bool = True):
         """Write tau of many samples (arrays of shape (samples, dof)) into ``tau`` (unchecked)."""
         _rnea_batch(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
-                    q, qd, qdd, tau)
+                    q, qd, qdd, friction_qd, tau)
+
+    def friction_into(self, qd, tau):
+        """Write the friction efforts at ``qd`` into ``tau`` (unchecked)."""
+        tau[:] = 0.0
+        _add_friction(self._packed, qd, tau)
 
     def mass_matrix_into(self, q, mass):
         """Write M(q) into the (dof, dof) array ``mass`` (unchecked)."""
@@ -551,24 +592,32 @@ def _samples(model: RobotModel, name: str, value) -> np.ndarray:
     return array
 
 
-def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True) -> np.ndarray:
+def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True,
+                     include_friction: bool = True) -> np.ndarray:
     """
-    Return the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) (recursive Newton-Euler).
+    Return the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f (Newton-Euler).
+
+    M includes the drives' armature and the model's payload; tau_f is the friction effort
+    viscous qd + coulomb tanh(qd / s).
 
     :param model: the robot.
     :param q: joint positions [rad | m], model joint order.
     :param qd: joint velocities [rad/s | m/s].
     :param qdd: joint accelerations [rad/s^2 | m/s^2].
-    :param include_gravity: add g(q); false gives M qdd + C qd.
+    :param include_gravity: add g(q); false gives M qdd + C qd + tau_f.
+    :param include_friction: add tau_f.
     :return: efforts [N m | N], shape (dof,).
     """
     tau = np.empty(model.dof)
-    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), _vector(model, 'qd', qd),
-                                         _vector(model, 'qdd', qdd), tau, include_gravity)
+    qd = _vector(model, 'qd', qd)
+    prepare(model).inverse_dynamics_into(
+        _vector(model, 'q', q), qd, _vector(model, 'qdd', qdd),
+        qd if include_friction else np.zeros(model.dof), tau, include_gravity)
     return tau
 
 
-def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool = True):
+def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool = True,
+                           include_friction: bool = True):
     """
     Return tau for many samples at once (one compiled loop; no Python per sample).
 
@@ -577,6 +626,7 @@ def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool 
     :param qd: joint velocities, shape (samples, dof) [rad/s | m/s].
     :param qdd: joint accelerations, shape (samples, dof) [rad/s^2 | m/s^2].
     :param include_gravity: add g(q).
+    :param include_friction: add the friction efforts.
     :return: efforts [N m | N], shape (samples, dof).
     """
     q, qd, qdd = (_samples(model, name, value)
@@ -584,7 +634,8 @@ def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool 
     if not q.shape == qd.shape == qdd.shape:
         raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
     tau = np.empty(q.shape)
-    prepare(model).inverse_dynamics_batch_into(q, qd, qdd, tau, include_gravity)
+    prepare(model).inverse_dynamics_batch_into(
+        q, qd, qdd, qd if include_friction else np.zeros(q.shape), tau, include_gravity)
     return tau
 
 
@@ -641,12 +692,27 @@ def gravity_vector(model: RobotModel, q) -> np.ndarray:
     """
     zero = np.zeros(model.dof)
     tau = np.empty(model.dof)
-    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), zero, zero, tau)
+    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), zero, zero, zero, tau)
     return tau
 
 
-_KERNELS = (gather_finite, _rnea, _saturated_rnea, _rnea_batch, _mass_matrix,
-            _mass_and_coriolis)
+def friction_vector(model: RobotModel, qd) -> np.ndarray:
+    """
+    Return the friction efforts tau_f = viscous qd + coulomb tanh(qd / s), per joint.
+
+    It is what the drives must add to move at ``qd``, so it has the sign of qd.
+
+    :param model: the robot.
+    :param qd: joint velocities [rad/s | m/s].
+    :return: tau_f [N m | N], shape (dof,).
+    """
+    tau = np.empty(model.dof)
+    prepare(model).friction_into(_vector(model, 'qd', qd), tau)
+    return tau
+
+
+_KERNELS = (gather_finite, _actuated_rnea, _saturated_rnea, _rnea_batch, _mass_matrix,
+            _mass_and_coriolis, _add_friction)
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
                      'afterwards; this takes a few seconds)')
 
@@ -672,10 +738,11 @@ def compile_kernels():
     prepared = prepare(make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)],
                                   source='<compile>'))
     vector, matrix, samples = np.zeros(1), np.empty((1, 1)), np.zeros((1, 1))
-    prepared.inverse_dynamics_into(vector, vector, vector, np.empty(1))
-    prepared.saturated_inverse_dynamics(vector, vector, vector, np.empty(1),
+    prepared.inverse_dynamics_into(vector, vector, vector, vector, np.empty(1))
+    prepared.saturated_inverse_dynamics(vector, vector, vector, vector, np.empty(1),
                                         np.zeros(1, dtype=bool))
-    prepared.inverse_dynamics_batch_into(samples, samples, samples, np.empty((1, 1)))
+    prepared.inverse_dynamics_batch_into(samples, samples, samples, samples, np.empty((1, 1)))
+    prepared.friction_into(vector, np.empty(1))
     prepared.mass_matrix_into(vector, matrix)
     prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
     # The node reads its messages' array.array buffers.

@@ -95,6 +95,7 @@ class JointStep:
                                 or self.differentiate_acceleration)
         self.include_coriolis = options['include_coriolis']
         self.include_gravity = options['include_gravity']
+        self.include_friction = options['include_friction']
         self.prepared = prepare(model)
         self.clipped = np.zeros(dof, dtype=bool)
         self.zeros = np.zeros(dof)
@@ -108,7 +109,7 @@ class JointStep:
         # Load the compiled kernels now rather than on the first message of a control loop
         # (with the argument types the messages bring: array.array buffers, intp indices).
         gather_finite(position, np.arange(dof, dtype=np.intp), self.q)
-        self.prepared.saturated_inverse_dynamics(self.zeros, self.zeros, self.zeros,
+        self.prepared.saturated_inverse_dynamics(self.zeros, self.zeros, self.zeros, self.zeros,
                                                  self.effort, self.clipped)
 
     def _index(self, names: tuple):
@@ -181,7 +182,8 @@ class JointStep:
         else:
             qdd = self.zeros
         clipped = self.prepared.saturated_inverse_dynamics(
-            q, qd if self.include_coriolis else self.zeros, qdd, self.effort, self.clipped,
+            q, qd if self.include_coriolis else self.zeros, qdd,
+            qd if self.include_friction else self.zeros, self.effort, self.clipped,
             self.include_gravity)
         if clipped < 0:
             return 'non_finite_effort', f'efforts overflowed: {self.effort.tolist()}'
@@ -235,6 +237,7 @@ class Statistics:
         self.resets = dict.fromkeys(RESET_REASONS, 0)
         self.saturations: Dict[str, int] = {}
         self.descriptions = {'accepted': 0, 'rejected': 0}
+        self.payloads = {'accepted': 0, 'rejected': 0}  # on the payload topic
         self.received = 0
         self.published = 0
         self._log_after = 0.0  # monotonic time from which the next warning may be logged
@@ -355,6 +358,10 @@ class Statistics:
                    for reason, count in self.resets.items()]
         values += [('stamp_gap_limit_s', 'none' if gap_limit is None else f'{gap_limit:.6g}')]
         values += [('model_joints', ', '.join(model.joint_names) if model is not None else '')]
+        payload = None if model is None else model.payload
+        values += [('payload.mass', '0' if payload is None else f'{payload.mass:.6g}'),
+                   ('payload.frame', '' if payload is None else payload.frame)]
+        values += [(f'payload_topic.{key}', str(count)) for key, count in self.payloads.items()]
         if options['model_source'] == 'robot_description':
             values += [(f'robot_description.{key}', str(count))
                        for key, count in self.descriptions.items()]

@@ -22,6 +22,12 @@ Conventions (URDF, REP 103, SI units: m, rad, kg, kg m^2, m/s^2, N, N m):
   the first joint) at q = 0, and a unit ``axis`` in its own frame.
 - Joint ``i`` carries its child link: ``mass`` [kg], centre of mass ``com`` [m] in the joint
   frame, and the inertia tensor about the centre of mass in the joint frame [kg m^2].
+- Joint ``i``'s drive: ``armature`` [kg m^2 | kg], the rotor inertia reflected through the
+  gear, which adds armature q̈ to the effort (and to M's diagonal); and friction, the effort
+  the drive must add, with the sign of q̇: tau_f = viscous q̇ + coulomb tanh(q̇ / s), s the
+  ``smoothing_velocity`` [rad/s | m/s] (viscous [N m s/rad | N s/m], coulomb [N m | N]).
+- One ``payload``, a rigid body fixed to a joint's link (default the last), given in a frame
+  of the model (a joint's, or a URDF link's folded into one), is merged into that link.
 - ``gravity`` [m/s^2] is given in the base frame.
 
 A model is built from its parameters (:func:`model_from_parameters`): ``joints``, ``gravity``
@@ -32,7 +38,7 @@ its message live here, in the ``check_*`` functions, which the URDF import, the 
 command-line tools use too.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 import math
 import re
 from typing import Any, Dict, Mapping, Optional, Tuple
@@ -51,6 +57,8 @@ PSD_TOLERANCE = 1e-12
 # (mass x length^2, over a chain) could overflow float64 for ordinary joint states; no real arm
 # comes near it.
 MAGNITUDE_LIMIT = 1e9
+DEFAULT_SMOOTHING_VELOCITY = 0.01  # [rad/s | m/s] of the Coulomb friction's tanh
+BASE_FRAME = 'base'
 
 
 @dataclass(frozen=True)
@@ -69,6 +77,19 @@ TOP_LEVEL_KEYS = (
              'Ordered joint names of the serial chain, base to tip (the order of every output).'),
     ModelKey('gravity', list(DEFAULT_GRAVITY), 'Gravity vector [m/s^2] in the base frame.'),
 )
+PAYLOAD_KEYS = (
+    ModelKey('payload.mass', 0.0, 'Payload mass [kg] (0: no payload).'),
+    ModelKey('payload.com', [0.0, 0.0, 0.0],
+             'Payload centre of mass [m] in the frame of payload.joint.'),
+) + tuple(
+    ModelKey(f'payload.inertia.{key}', 0.0, f'Payload inertia tensor element {key} [kg m^2] '
+                                            'about its centre of mass, in that frame.')
+    for key in INERTIA_KEYS
+) + (
+    ModelKey('payload.joint', '',
+             'The joint whose link carries the payload (empty: the last joint); with a URDF '
+             'model also a link of the chain, such as tool0.'),
+)
 JOINT_KEYS = (
     ModelKey('type', None, 'Joint type: revolute or prismatic.'),
     ModelKey('axis', None, 'Joint axis (unit vector, normalized on load) in the joint frame.'),
@@ -86,10 +107,20 @@ JOINT_KEYS = (
     ModelKey('effort_limit', math.inf,
              'Effort limit [N m | N]; published efforts are saturated to +-this value '
              '(inf: none).'),
+    ModelKey('armature', 0.0,
+             'Reflected rotor inertia [kg m^2 | kg] of the drive: adds armature qdd to the '
+             'effort and to the diagonal of M.'),
+    ModelKey('friction.viscous', 0.0,
+             'Viscous friction coefficient [N m s/rad | N s/m], >= 0: adds viscous qd.'),
+    ModelKey('friction.coulomb', 0.0,
+             'Coulomb friction [N m | N], >= 0: adds coulomb tanh(qd / smoothing_velocity).'),
+    ModelKey('friction.smoothing_velocity', DEFAULT_SMOOTHING_VELOCITY,
+             "Velocity scale [rad/s | m/s] of the Coulomb term's tanh, > 0."),
 )
 _JOINT_KEY_NAMES = tuple(key.name for key in JOINT_KEYS)
-_PLAIN_JOINT_KEY_NAMES = tuple(name for name in _JOINT_KEY_NAMES if '.' not in name)
-RESERVED_NAMES = frozenset(key.name for key in TOP_LEVEL_KEYS)
+_PLAIN_JOINT_KEY_NAMES = tuple(name for name in _JOINT_KEY_NAMES
+                               if not name.startswith('inertia.'))
+RESERVED_NAMES = frozenset(key.name for key in TOP_LEVEL_KEYS) | {'payload'}
 
 
 class ConfigError(ValueError):
@@ -215,11 +246,40 @@ class Joint:
     com: np.ndarray
     inertia: np.ndarray
     effort_limit: float = math.inf
+    armature: float = 0.0
+    viscous_friction: float = 0.0
+    coulomb_friction: float = 0.0
+    smoothing_velocity: float = DEFAULT_SMOOTHING_VELOCITY
 
     @property
     def is_prismatic(self) -> bool:
         """Return whether the joint translates along its axis."""
         return self.joint_type == 'prismatic'
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """A frame fixed to a link: the joint that moves it (-1: the base) and its pose there."""
+
+    joint: int
+    rotation: np.ndarray  # frame axes in the joint frame (3x3)
+    translation: np.ndarray  # frame origin in the joint frame [m]
+
+
+@dataclass(frozen=True, eq=False)
+class Payload:
+    """A rigid body fixed to a joint's link: mass [kg], CoM [m], inertia [kg m^2] there."""
+
+    mass: float
+    com: np.ndarray  # in the frame of ``joint``
+    inertia: np.ndarray  # about the CoM, in the frame of ``joint``
+    joint: int  # the index of the joint whose link carries it
+    frame: str  # the frame it was given in (a joint's, or a URDF link's)
+
+    @property
+    def is_empty(self) -> bool:
+        """Return whether there is no payload (zero mass)."""
+        return self.mass == 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,6 +289,9 @@ class RobotModel:
     joints: Tuple[Joint, ...]
     gravity: np.ndarray
     source: str = '<parameters>'
+    payload: Optional[Payload] = None
+    # Named frames fixed to links: every joint's, 'base', and a URDF's links.
+    frames: Mapping[str, Frame] = field(default_factory=dict, repr=False)
 
     @property
     def dof(self) -> int:
@@ -280,6 +343,31 @@ def inertia_entries(inertia: np.ndarray) -> Dict[str, float]:
             for key, (row, col) in zip(INERTIA_KEYS, _INERTIA_INDICES)}
 
 
+def combine_bodies(bodies):
+    """
+    Return one body equivalent to rigid bodies joined in one frame (parallel-axis theorem).
+
+    Masses add, the centre of mass is the mass-weighted mean, and each inertia moves to it:
+    I + m (|d|^2 E - d d^T), d the offset from the common centre of mass.
+
+    :param bodies: (mass [kg], com [m], inertia about the com [kg m^2]) tuples, one frame.
+    :return: (mass, com, inertia) of the whole; massless parts add their inertia only.
+    """
+    bodies = [(mass, np.asarray(com, float), np.asarray(inertia, float))
+              for mass, com, inertia in bodies if mass != 0.0 or np.any(inertia)]
+    if len(bodies) == 1:
+        return bodies[0]
+    total = sum(mass for mass, _, _ in bodies)
+    if total == 0.0:
+        return 0.0, np.zeros(3), sum((inertia for _, _, inertia in bodies), np.zeros((3, 3)))
+    centre = sum((mass * com for mass, com, _ in bodies), np.zeros(3)) / total
+    inertia = np.zeros((3, 3))
+    for mass, com, part in bodies:
+        offset = com - centre
+        inertia += part + mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
+    return total, centre, (inertia + inertia.T) / 2.0
+
+
 def _frozen(values) -> np.ndarray:
     array = np.array(values, dtype=float)
     array.flags.writeable = False
@@ -306,9 +394,43 @@ def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, A
     return flat
 
 
+def _inertia_of(inertia, where) -> np.ndarray:
+    """Return a checked inertia tensor of a mapping of INERTIA_KEYS, an array or None (zero)."""
+    if inertia is None or isinstance(inertia, Mapping):
+        entries = inertia or {}
+        inertia = inertia_matrix(*(check_number(entries.get(key, 0.0), f'{where}.{key}')
+                                   for key in INERTIA_KEYS))
+    else:
+        inertia = np.array(inertia, dtype=float)
+        for key, value in inertia_entries(inertia).items():
+            check_number(value, f'{where}.{key}')
+    return check_inertia(inertia, where)
+
+
+def _check_body(mass, inertia, where: str):
+    """Return a checked (mass, inertia) of a rigid body; ``where`` names it (no dot)."""
+    mass = check_number(mass, f'{where}.mass')
+    if mass < 0.0:
+        raise ConfigError(f'{where}.mass: must be >= 0 (0 for a massless link), got {mass!r}')
+    inertia = _inertia_of(inertia, f'{where}.inertia')
+    if mass == 0.0 and np.any(inertia):
+        raise ConfigError(f'{where}.inertia: must be zero for a massless link (mass 0), got '
+                          f'{list(inertia_entries(inertia).values())}')
+    return mass, inertia
+
+
+def _non_negative(value, where: str) -> float:
+    value = check_number(value, where)
+    if value < 0.0:
+        raise ConfigError(f'{where}: must be >= 0, got {value!r}')
+    return value
+
+
 def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
                origin_rpy=(0.0, 0.0, 0.0), com=(0.0, 0.0, 0.0), inertia=None,
-               effort_limit=math.inf, source: str = '<values>') -> Joint:
+               effort_limit=math.inf, armature=0.0, viscous_friction=0.0,
+               coulomb_friction=0.0, smoothing_velocity=DEFAULT_SMOOTHING_VELOCITY,
+               source: str = '<values>') -> Joint:
     """
     Return a validated :class:`Joint` of raw values (numbers, lists or arrays).
 
@@ -322,6 +444,10 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
     :param inertia: a mapping of :data:`INERTIA_KEYS` (missing ones 0) or a symmetric 3x3
         array [kg m^2], about the centre of mass in the joint frame (None: zero).
     :param effort_limit: [N m | N], > 0 (inf: none).
+    :param armature: reflected rotor inertia [kg m^2 | kg], >= 0.
+    :param viscous_friction: [N m s/rad | N s/m], >= 0.
+    :param coulomb_friction: [N m | N], >= 0.
+    :param smoothing_velocity: [rad/s | m/s], > 0: the scale of the Coulomb term's tanh.
     :param source: what to call the values in error messages (a file name).
     :return: the joint, with read-only arrays.
     :raises ConfigError: naming ``<source>: <name>.<key>``.
@@ -336,21 +462,11 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
     norm = float(np.linalg.norm(axis))
     if norm < 1e-12:
         raise ConfigError(f'{where("axis")}: must be a non-zero vector, got {axis.tolist()}')
-    mass = check_number(mass, where('mass'))
-    if mass < 0.0:
-        raise ConfigError(f'{where("mass")}: must be >= 0 (0 for a massless link), got {mass!r}')
-    if inertia is None or isinstance(inertia, Mapping):
-        entries = inertia or {}
-        inertia = inertia_matrix(*(check_number(entries.get(key, 0.0), where(f'inertia.{key}'))
-                                   for key in INERTIA_KEYS))
-    else:
-        inertia = np.array(inertia, dtype=float)
-        for key, value in inertia_entries(inertia).items():
-            check_number(value, where(f'inertia.{key}'))
-    check_inertia(inertia, where('inertia'))
-    if mass == 0.0 and np.any(inertia):
-        raise ConfigError(f'{where("inertia")}: must be zero for a massless link (mass 0), got '
-                          f'{list(inertia_entries(inertia).values())}')
+    mass, inertia = _check_body(mass, inertia, f'{source}: {name}')
+    smoothing_velocity = check_number(smoothing_velocity, where('friction.smoothing_velocity'))
+    if smoothing_velocity <= 0.0:
+        raise ConfigError(f'{where("friction.smoothing_velocity")}: must be > 0, got '
+                          f'{smoothing_velocity!r}')
     effort_limit = check_number(effort_limit, where('effort_limit'), limit=None) \
         if effort_limit != math.inf else math.inf
     if effort_limit <= 0.0:
@@ -365,22 +481,73 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
         com=_frozen(check_vector(com, where('com'))),
         inertia=_frozen(inertia),
         effort_limit=effort_limit,
+        armature=_non_negative(armature, where('armature')),
+        viscous_friction=_non_negative(viscous_friction, where('friction.viscous')),
+        coulomb_friction=_non_negative(coulomb_friction, where('friction.coulomb')),
+        smoothing_velocity=smoothing_velocity,
     )
 
 
-def make_model(joints, gravity=DEFAULT_GRAVITY, source: str = '<values>') -> RobotModel:
+_IDENTITY = _frozen(np.eye(3))
+_ORIGIN = _frozen(np.zeros(3))
+
+
+def make_model(joints, gravity=DEFAULT_GRAVITY, source: str = '<values>',
+               frames: Optional[Mapping[str, Frame]] = None) -> RobotModel:
     """
     Return a validated :class:`RobotModel` of joints made by :func:`make_joint`.
 
     :param joints: the joints, base to tip.
     :param gravity: gravity in the base frame [m/s^2].
     :param source: what to call the values in error messages.
-    :return: the model.
+    :param frames: further named frames (a URDF's links); every joint's own frame and
+        ``base`` are always there.
+    :return: the model, without a payload (see :func:`with_payload`).
     :raises ConfigError: for invalid or duplicate joint names or a bad gravity vector.
     """
     check_joint_names([joint.name for joint in joints], f'{source}: joints')
+    named = dict(frames or {})
+    named.setdefault(BASE_FRAME, Frame(-1, _IDENTITY, _ORIGIN))
+    named.update((joint.name, Frame(index, _IDENTITY, _ORIGIN))
+                 for index, joint in enumerate(joints))
     return RobotModel(joints=tuple(joints), gravity=_frozen(check_gravity(
-        gravity, f'{source}: gravity')), source=source)
+        gravity, f'{source}: gravity')), source=source, frames=named)
+
+
+def make_payload(model: RobotModel, mass=0.0, com=(0.0, 0.0, 0.0), inertia=None,
+                 frame: str = '', source: str = '<values>') -> Payload:
+    """
+    Return a validated :class:`Payload` for ``model``, expressed in its joint's frame.
+
+    :param model: the robot that carries it.
+    :param mass: [kg], >= 0 (0: no payload).
+    :param com: its centre of mass in ``frame`` [m].
+    :param inertia: about its centre of mass, in ``frame`` [kg m^2] (see :func:`make_joint`).
+    :param frame: a joint (empty: the last one), or another frame of the model fixed to a
+        joint's link (a URDF link folded into it); not the base.
+    :param source: what to call the values in error messages.
+    :return: the payload.
+    :raises ConfigError: naming ``<source>: payload.<key>``.
+    """
+    mass, inertia = _check_body(mass, inertia, f'{source}: payload')
+    com = check_vector(com, f'{source}: payload.com')
+    if not isinstance(frame, str):
+        raise ConfigError(f'{source}: payload.joint: must be a string, got {frame!r}')
+    name = frame or model.joint_names[-1]
+    found = model.frames.get(name)
+    if found is None or found.joint < 0:
+        known = [key for key, value in model.frames.items() if value.joint >= 0]
+        raise ConfigError(f'{source}: payload.joint: {name!r} is not a joint or link of the '
+                          f'chain (one of {", ".join(known)})')
+    rotation = found.rotation
+    return Payload(mass=mass, com=_frozen(rotation @ com + found.translation),
+                   inertia=_frozen(rotation @ inertia @ rotation.T), joint=found.joint,
+                   frame=name)
+
+
+def with_payload(model: RobotModel, payload: Optional[Payload]) -> RobotModel:
+    """Return ``model`` carrying ``payload`` instead of its own (None or empty: none)."""
+    return replace(model, payload=None if payload is None or payload.is_empty else payload)
 
 
 def model_from_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'):
@@ -398,7 +565,7 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
     """
     flat = flatten_parameters(parameters)
     names = check_joint_names(flat.get('joints'), f'{source}: joints')
-    known = set(RESERVED_NAMES)
+    known = {key.name for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS}
     for name in names:
         known.update(f'{name}.{key}' for key in _JOINT_KEY_NAMES)
     for key in sorted(flat):
@@ -407,6 +574,10 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
                 raise ConfigError(f'{source}: {key}: unknown parameter; a joint takes '
                                   f'{", ".join(_PLAIN_JOINT_KEY_NAMES)} and '
                                   f'inertia.{{{",".join(INERTIA_KEYS)}}}')
+            if key.startswith('payload.'):
+                raise ConfigError(f'{source}: {key}: unknown parameter; the payload takes '
+                                  'mass, com, joint and inertia.'
+                                  f'{{{",".join(INERTIA_KEYS)}}}')
             raise ConfigError(f'{source}: {key}: unknown parameter (not a joint listed in '
                               f'joints: {", ".join(names)})')
     joints = []
@@ -415,14 +586,39 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
         for key in JOINT_KEYS:
             dotted = f'{name}.{key.name}'
             if dotted in flat:
-                values[key.name] = flat[dotted]
+                values[_ARGUMENTS.get(key.name, key.name)] = flat[dotted]
             elif key.default is None:
                 raise ConfigError(f'{source}: {dotted}: missing (required)')
         inertia = {key: values.pop(f'inertia.{key}') for key in INERTIA_KEYS
                    if f'inertia.{key}' in values}
         joints.append(make_joint(name, inertia=inertia, source=source,
                                  joint_type=values.pop('type'), **values))
-    return make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source)
+    model = make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source)
+    return with_payload(model, payload_from_parameters(model, flat, source))
+
+
+# Joint keys whose make_joint argument has another name.
+_ARGUMENTS = {'friction.viscous': 'viscous_friction', 'friction.coulomb': 'coulomb_friction',
+              'friction.smoothing_velocity': 'smoothing_velocity'}
+
+
+def payload_from_parameters(model: RobotModel, parameters: Mapping[str, Any],
+                            source: str = '<parameters>') -> Payload:
+    """
+    Return the payload that the ``payload.*`` parameters give ``model`` (see PAYLOAD_KEYS).
+
+    :param model: the robot that carries it (its frames name ``payload.joint``).
+    :param parameters: flat parameters; missing payload keys take their defaults.
+    :param source: what to call them in error messages.
+    :return: the payload (mass 0 when none is given).
+    :raises ConfigError: naming ``<source>: payload.<key>``.
+    """
+    return make_payload(
+        model, mass=parameters.get('payload.mass', 0.0),
+        com=parameters.get('payload.com', (0.0, 0.0, 0.0)),
+        inertia={key: parameters[f'payload.inertia.{key}'] for key in INERTIA_KEYS
+                 if f'payload.inertia.{key}' in parameters},
+        frame=parameters.get('payload.joint', ''), source=source)
 
 
 def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
@@ -448,7 +644,20 @@ def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
         }
         if math.isfinite(joint.effort_limit):
             entry['effort_limit'] = joint.effort_limit
+        if joint.armature:
+            entry['armature'] = joint.armature
+        if (joint.viscous_friction or joint.coulomb_friction
+                or joint.smoothing_velocity != DEFAULT_SMOOTHING_VELOCITY):
+            entry['friction'] = {'viscous': joint.viscous_friction,
+                                 'coulomb': joint.coulomb_friction,
+                                 'smoothing_velocity': joint.smoothing_velocity}
         tree[joint.name] = entry
+    payload = model.payload
+    if payload is not None:
+        # In its joint's frame, where the model keeps it.
+        tree['payload'] = {'mass': payload.mass, 'com': payload.com.tolist(),
+                           'inertia': inertia_entries(payload.inertia),
+                           'joint': model.joint_names[payload.joint]}
     return tree
 
 

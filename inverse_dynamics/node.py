@@ -35,8 +35,10 @@ import time
 from typing import Dict, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import InertiaStamped
 from inverse_dynamics.configuration import (
-    check_options, configure, describe_model_parameter, plain, startup_values)
+    check_options, configure, describe_model_parameter, payload_parameters, plain,
+    startup_values)
 from inverse_dynamics.dynamics import compile_kernels, COMPILING_MESSAGE, kernels_cached
 from inverse_dynamics.joint_step import JointStep, next_differentiator, Statistics
 from inverse_dynamics.model import ConfigError, model_warnings, RobotModel
@@ -151,11 +153,13 @@ class InverseDynamicsNode(Node):
         self._joint_states = self.create_subscription(
             JointState, 'joint_states', self._on_joint_state, INPUT_QOS,
             qos_overriding_options=overridable)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
         if configuration.options['model_source'] == 'robot_description':
-            latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self._description_subscription = self.create_subscription(
                 String, 'robot_description', self._on_robot_description, latched)
+        self._payload_subscription = self.create_subscription(
+            InertiaStamped, 'payload', self._on_payload, latched)
         self._restart_diagnostics_timer(configuration.options['diagnostics_period'])
 
         self._float_options = frozenset(
@@ -286,6 +290,17 @@ class InverseDynamicsNode(Node):
         self._statistics.descriptions['accepted'] += 1
         self._description = message.data
         self._install(configuration)
+
+    def _on_payload(self, message: InertiaStamped):
+        # The same path as `ros2 param set`: validated with the whole model, applied
+        # atomically, and the parameters then show the payload in use.
+        parameters = [Parameter(name, value=value)
+                      for name, value in payload_parameters(message).items()]
+        result = self.set_parameters_atomically(parameters)
+        kind = 'accepted' if result.successful else 'rejected'
+        self._statistics.payloads[kind] += 1
+        if not result.successful:
+            self._logger.error(f'payload rejected (keeping the previous one): {result.reason}')
 
     # Hot path ---------------------------------------------------------------------------------
 

@@ -128,6 +128,10 @@ NODE_OPTIONS = (
     NodeOption(
         'include_gravity', True, 'Add the gravity term g(q) to the published efforts.'),
     NodeOption(
+        'include_friction', True,
+        "Add the drives' friction viscous qd + coulomb tanh(qd / smoothing_velocity) to the "
+        'published efforts.'),
+    NodeOption(
         'diagnostics_period', 1.0,
         'Period [s] of the DiagnosticArray published on /diagnostics, 0.01 to 3600; 0 '
         'disables it.',

@@ -49,7 +49,8 @@ from typing import Dict, List, Optional, Tuple
 from xml.etree import ElementTree
 
 from inverse_dynamics.model import (
-    check_gravity, check_inertia, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS,
+    check_gravity, check_inertia, combine_bodies, ConfigError, DEFAULT_GRAVITY, Frame,
+    INERTIA_KEYS,
     inertia_matrix, JOINT_NAME_PATTERN, make_joint, make_model, model_to_parameters, RobotModel,
     rpy_to_matrix)
 import numpy as np
@@ -57,6 +58,12 @@ import numpy as np
 MOVABLE_TYPES = ('revolute', 'continuous', 'prismatic')
 URDF_JOINT_TYPES = MOVABLE_TYPES + ('fixed', 'floating', 'planar')
 _XACRO_NAMESPACE = '{http://www.ros.org/wiki/xacro}'
+_DRAKE_NAMESPACE = '{http://drake.mit.edu}'
+
+
+def _is_drake(tag) -> bool:
+    """Return whether an element is Drake's (its namespace, or a bare ``drake:`` prefix)."""
+    return str(tag).startswith((_DRAKE_NAMESPACE, 'drake:'))
 
 
 def matrix_to_rpy(rotation) -> np.ndarray:
@@ -156,6 +163,8 @@ class _UrdfJoint:
     axis: Tuple[float, float, float]
     effort_limit: float
     mimic: Optional[Tuple[str, float, float]]  # (leader, multiplier, offset)
+    damping: float = 0.0  # <dynamics damping>: viscous friction [N m s/rad | N s/m]
+    friction: float = 0.0  # <dynamics friction>: Coulomb friction [N m | N]
 
 
 class _Parser:
@@ -275,9 +284,47 @@ class _Parser:
             mimic = (mimic_element.get('joint'),
                      self.number(mimic_element.get('multiplier', '1'), where, 'mimic multiplier'),
                      self.number(mimic_element.get('offset', '0'), where, 'mimic offset'))
+        dynamics = self.single(element, 'dynamics', where)
+        damping = friction = 0.0
+        if dynamics is not None:
+            damping = self.number(dynamics.get('damping', '0'), where, 'dynamics damping')
+            friction = self.number(dynamics.get('friction', '0'), where, 'dynamics friction')
+            for what, value in (('damping', damping), ('friction', friction)):
+                if value < 0.0:
+                    raise self.error(where, f'dynamics {what}: must be >= 0, got {value!r}')
         return _UrdfJoint(name=name, joint_type=joint_type, parent=ends[0], child=ends[1],
                           origin=self.origin(element, where), axis=axis,
-                          effort_limit=effort_limit, mimic=mimic)
+                          effort_limit=effort_limit, mimic=mimic, damping=damping,
+                          friction=friction)
+
+    def rotor_inertias(self, robot) -> Dict[str, Tuple[float, float]]:
+        """
+        Return joint name -> (rotor inertia, gear ratio) of the transmissions that give them.
+
+        Drake's URDF extension (``<transmission>``: ``<joint name>`` and ``<actuator>`` with
+        ``drake:rotor_inertia`` [kg m^2 | kg] and ``drake:gear_ratio`` values) is the one
+        common arm descriptions carry; the standard ``mechanicalReduction`` alone gives no
+        rotor inertia.
+        """
+        found = {}
+        for index, transmission in enumerate(robot.findall('transmission')):
+            where = f'transmission {transmission.get("name") or f"#{index + 1}"!r}'
+            joints = transmission.findall('joint')
+            values = {}
+            for actuator in transmission.findall('actuator'):
+                for child in actuator:
+                    local = str(child.tag).rsplit('}', 1)[-1].rsplit(':', 1)[-1]
+                    if local in ('rotor_inertia', 'gear_ratio') and _is_drake(child.tag):
+                        values[local] = self.number(child.get('value'), where,
+                                                    f'drake:{local} value')
+            if 'rotor_inertia' not in values or len(joints) != 1:
+                continue
+            if values['rotor_inertia'] < 0.0:
+                raise self.error(where, f'drake:rotor_inertia value: must be >= 0, got '
+                                        f'{values["rotor_inertia"]!r}')
+            found[joints[0].get('name')] = (values['rotor_inertia'],
+                                            values.get('gear_ratio', 1.0))
+        return found
 
 
 class _Tree:
@@ -351,6 +398,7 @@ class _Tree:
             raise ConfigError(f'{source}: the joints form a loop through links '
                               f'{", ".join(loop)} (not connected to the root link '
                               f'{self.root!r})')
+        self.rotor_inertias = parser.rotor_inertias(robot)
 
     def subtree(self, link: str) -> List[str]:
         """Return ``link`` and every link below it, depth first in document order."""
@@ -418,21 +466,10 @@ def _lock_pose(joint: _UrdfJoint, position: float) -> _Pose:
 
 
 def _merge(bodies: List[_Body]) -> _Body:
-    """Return one body equivalent to rigidly joined bodies in one frame (parallel-axis theorem)."""
-    bodies = [body for body in bodies if not body.is_empty]
-    if len(bodies) == 1:
-        return bodies[0]
-    mass = sum(body.mass for body in bodies)
-    if mass == 0.0:
-        inertia = sum((body.inertia for body in bodies), np.zeros((3, 3)))
-        return _Body(0.0, np.zeros(3), inertia)
-    com = sum((body.mass * body.com for body in bodies), np.zeros(3)) / mass
-    inertia = np.zeros((3, 3))
-    for body in bodies:
-        offset = body.com - com
-        inertia += body.inertia + body.mass * (offset @ offset * np.eye(3)
-                                               - np.outer(offset, offset))
-    return _Body(mass, com, (inertia + inertia.T) / 2.0)
+    """Return one body equivalent to rigidly joined bodies in one frame."""
+    if not bodies:
+        return _Body(0.0, np.zeros(3), np.zeros((3, 3)))
+    return _Body(*combine_bodies((body.mass, body.com, body.inertia) for body in bodies))
 
 
 def _floats(values) -> List[float]:
@@ -469,6 +506,7 @@ class _Assembly:
     carried: Dict[int, List[str]] = field(default_factory=dict)
     locked: List[Tuple[_UrdfJoint, float]] = field(default_factory=list)
     on_base: List[str] = field(default_factory=list)
+    frames: Dict[str, Frame] = field(default_factory=dict)  # every link, in its owner's frame
 
 
 def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
@@ -486,6 +524,9 @@ def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
     while stack:
         link_name, owner, pose = stack.pop()
         link = tree.links[link_name]
+        assembly.frames[link_name] = Frame(
+            owner, np.eye(3) if pose.rotation is None else pose.rotation,
+            np.zeros(3) if pose.translation is None else pose.translation)
         if owner < 0:
             if link.inertial is not None:
                 assembly.on_base.append(link_name)
@@ -519,8 +560,8 @@ def _assemble(tree: _Tree, base: str, chain: List[_UrdfJoint]) -> _Assembly:
     return assembly
 
 
-def _chain_joint(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]):
-    """Return the model joint of one chain joint and the body it carries."""
+def _chain_joint(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body], friction: bool):
+    """Return the model joint of one chain joint, the body it carries and its drive."""
     xyz, rpy = origin
     body = _merge(bodies)
     if body.mass == 0.0:
@@ -530,11 +571,14 @@ def _chain_joint(tree: _Tree, joint: _UrdfJoint, origin, bodies: List[_Body]):
                 'to it) has mass 0 but a non-zero inertia, which the model cannot hold: give '
                 'the link a mass or a zero inertia')
         body = _Body(0.0, np.zeros(3), np.zeros((3, 3)))  # the CoM of nothing: anywhere
+    rotor, ratio = tree.rotor_inertias.get(joint.name, (0.0, 1.0))
     return make_joint(
         joint.name, 'prismatic' if joint.joint_type == 'prismatic' else 'revolute',
         axis=_floats(joint.axis), origin_xyz=_floats(xyz), origin_rpy=_floats(rpy),
         mass=float(body.mass), com=_floats(body.com), inertia=body.inertia,
-        effort_limit=joint.effort_limit, source=tree.source)
+        effort_limit=joint.effort_limit, armature=rotor * ratio * ratio,
+        viscous_friction=joint.damping if friction else 0.0,
+        coulomb_friction=joint.friction if friction else 0.0, source=tree.source)
 
 
 def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
@@ -555,7 +599,7 @@ def _check_chain(tree: _Tree, chain: List[_UrdfJoint]):
 
 
 def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] = None,
-                 gravity=DEFAULT_GRAVITY, source: str = '<urdf>'):
+                 gravity=DEFAULT_GRAVITY, source: str = '<urdf>', friction: bool = True):
     """
     Convert the serial chain of a URDF into a robot model, and say what the conversion did.
 
@@ -565,9 +609,12 @@ def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] =
         path below the base; several movable paths are an error that lists the candidates).
     :param gravity: gravitational acceleration in the base link's frame [m/s^2].
     :param source: what to call the document in messages (a file name).
+    :param friction: read the joints' ``<dynamics damping friction>`` as viscous and Coulomb
+        friction (as Gazebo and Pinocchio read them); false leaves friction out.
     :return: ``(model, notes)``: the :class:`~inverse_dynamics.model.RobotModel`, validated by
-        the same checks as a parameter file, and human-readable notes on what the conversion
-        did (chain, merged bodies, locked joints), for a header comment or a log.
+        the same checks as a parameter file, with the URDF's links as named frames, and
+        human-readable notes on what the conversion did (chain, merged bodies, locked joints,
+        friction, armature), for a header comment or a log.
     :raises ConfigError: naming the source and the URDF element.
     """
     gravity = check_gravity(gravity, f'{source}: gravity')
@@ -584,8 +631,9 @@ def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] =
     _check_chain(tree, chain)
     assembly = _assemble(tree, base, chain)
     model = make_model([_chain_joint(tree, joint, assembly.origins[index],
-                                     assembly.bodies[index])
-                        for index, joint in enumerate(chain)], gravity, source)
+                                     assembly.bodies[index], friction)
+                        for index, joint in enumerate(chain)], gravity, source,
+                       frames=assembly.frames)
 
     names = model.joint_names
     notes = [f'chain: {base} -> {tip}, {len(chain)} joints ({", ".join(names)})']
@@ -612,6 +660,22 @@ def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] =
     outside = len(tree.links) - len(tree.subtree(base))
     if outside:
         notes.append(f'{outside} links outside the subtree of base link {base} are ignored')
+    with_dynamics = [joint.name for joint in chain if joint.damping or joint.friction]
+    if with_dynamics and friction:
+        notes.append('friction from <dynamics>: damping -> friction.viscous, friction -> '
+                     f'friction.coulomb, for {", ".join(with_dynamics)}')
+    elif with_dynamics:
+        notes.append(f'<dynamics> friction of {", ".join(with_dynamics)} left out '
+                     '(--no-friction)')
+    else:
+        notes.append('no <dynamics> damping or friction in the chain: friction 0')
+    rotors = [joint.name for joint in chain if joint.name in tree.rotor_inertias]
+    if rotors:
+        notes.append('armature = drake:rotor_inertia x drake:gear_ratio^2 of the '
+                     f'<transmission> of {", ".join(rotors)}')
+    else:
+        notes.append('no rotor inertia in the URDF (drake:rotor_inertia of a <transmission>): '
+                     'armature 0')
     return model, notes
 
 

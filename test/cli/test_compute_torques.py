@@ -38,7 +38,7 @@ def test_json_output_at_the_seed_state_gives_the_seed_numbers():
     result = run('--params-file', SEED, POSITION, VELOCITY, ACCELERATION, '--json')
     assert result.returncode == 0, result.stderr
     output = json.loads(result.stdout)
-    assert set(output) == {'joint_names', 'M', 'C', 'g', 'tau'}
+    assert set(output) == {'joint_names', 'M', 'C', 'g', 'friction', 'tau'}
     assert output['joint_names'] == [f'joint{index}' for index in range(1, 7)]
     assert np.shape(output['M']) == (6, 6)
     assert output['M'][0][0] == pytest.approx(seed_case.M11, abs=1e-9)
@@ -57,8 +57,9 @@ def test_text_output_is_laid_out_like_the_seed_printout():
     assert lines[8] == 'C ='
     assert lines[9] == '[[-0.0312 -0.0520  0.0000  0.0000  0.0000  0.0000]'
     assert lines[15] == 'g = [ 7.4528  3.5433  0.0000  0.0000  0.0000  0.0000]'
-    assert lines[16] == 'tau = [ 7.7023  3.7665  0.4200  0.0091  0.0086  0.0010]'
-    assert len(lines) == 17
+    assert lines[16] == 'f = [ 0.0000  0.0000  0.0000  0.0000  0.0000  0.0000]'
+    assert lines[17] == 'tau = [ 7.7023  3.7665  0.4200  0.0091  0.0086  0.0010]'
+    assert len(lines) == 18
     assert 'triangle inequality' in result.stderr
 
 
@@ -135,3 +136,29 @@ def test_a_value_option_without_a_value_says_how_to_write_one():
     assert result.stderr.splitlines()[-1] == (
         'compute_torques: error: argument --position: expected one argument (give a value '
         'list after it, and write negative values with "=": --position=-0.5,0.2)')
+
+
+def test_friction_armature_and_payload_of_the_robot_file(tmp_path):
+    import yaml
+    from inverse_dynamics import inverse_dynamics, load_model, mass_matrix
+
+    document = yaml.safe_load((CONFIG / 'planar_2r.yaml').read_text())
+    parameters = document['/**']['ros__parameters']
+    parameters['shoulder'].update({'armature': 0.3, 'friction': {'viscous': 0.5,
+                                                                 'coulomb': 2.0}})
+    parameters['payload'] = {'mass': 1.0, 'com': [0.3, 0.0, 0.0]}
+    path = tmp_path / 'driven.yaml'
+    path.write_text(yaml.safe_dump(document))
+    result = run('--params-file', str(path), '--position=0.3,-0.2', '--velocity=1.5,-0.1',
+                 '--acceleration=0.5,1.0', '--json')
+    assert result.returncode == 0, result.stderr
+    output = json.loads(result.stdout)
+    # the closed form of the friction: viscous qd + coulomb tanh(qd / 0.01), elbow none
+    assert output['friction'] == pytest.approx([0.5 * 1.5 + 2.0 * np.tanh(150.0), 0.0],
+                                               abs=1e-12)
+    model = load_model(path)
+    q, qd, qdd = np.array([0.3, -0.2]), np.array([1.5, -0.1]), np.array([0.5, 1.0])
+    assert output['tau'] == pytest.approx(inverse_dynamics(model, q, qd, qdd).tolist(),
+                                          abs=1e-12)
+    assert output['M'][0][0] == pytest.approx(mass_matrix(model, q)[0, 0], abs=1e-12)
+    assert model.payload.mass == 1.0

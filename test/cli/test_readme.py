@@ -35,7 +35,7 @@ import sys
 import time
 
 from inverse_dynamics import load_parameters_file
-from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS, TOP_LEVEL_KEYS
+from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS, PAYLOAD_KEYS, TOP_LEVEL_KEYS
 from inverse_dynamics.options import NODE_OPTIONS
 import pytest
 from support import ROOT
@@ -209,13 +209,15 @@ def test_every_node_parameter_is_documented_with_its_type_and_default(option):
 
 @pytest.mark.parametrize('key', [f'<joint>.{key.name}' for key in JOINT_KEYS
                                  if not key.name.startswith('inertia.')]
-                         + [key.name for key in TOP_LEVEL_KEYS])
+                         + [key.name for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS
+                            if not key.name.startswith('payload.inertia.')])
 def test_every_model_key_has_a_row_in_the_file_format_table(key):
     assert re.search(rf'^\| `{re.escape(key)}` \|', README, flags=re.M), key
 
 
 def test_inertia_keys_have_a_row_in_the_file_format_table():
     assert '\n| `<joint>.inertia.{' + ','.join(INERTIA_KEYS) + '}` |' in README
+    assert '\n| `payload.inertia.{' + ','.join(INERTIA_KEYS) + '}` |' in README
 
 
 def test_every_drop_reason_is_documented():

@@ -17,6 +17,7 @@
 import array
 import math
 
+from chains import assert_close, chain_model, joint, pinocchio_model, random_chain
 from inverse_dynamics import (
     coriolis_matrix,
     gravity_vector,
@@ -30,7 +31,6 @@ from inverse_dynamics import (
     model_from_parameters,
 )
 from inverse_dynamics.dynamics import gather_finite, prepare
-from inverse_dynamics.model import flatten_parameters, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -84,7 +84,7 @@ def test_seed_coriolis_matches_the_symbolic_christoffel_form(seed):
                                atol=1e-12, rtol=0)
 
 
-def test_seed_with_vertical_gravity_loads_the_prismatic_joint():
+def test_seed_with_vertical_gravity_loads_the_prismaticjoint():
     parameters = load_parameters_file(seed_case.SEED_FILE)
     parameters['gravity'] = [0.0, 0.0, -9.81]
     model = model_from_parameters(parameters, 'vertical')
@@ -132,26 +132,11 @@ def test_planar_2r_matches_its_closed_form():
         np.testing.assert_allclose(inverse_dynamics(model, q, qd, qdd), tau, rtol=0, atol=1e-11)
 
 
-def _joint(kind, axis, mass, com, inertia=(0, 0, 0, 0, 0, 0), xyz=(0, 0, 0), rpy=(0, 0, 0)):
-    return {'type': kind, 'axis': [float(v) for v in axis], 'mass': float(mass),
-            'com': [float(v) for v in com], 'origin_xyz': [float(v) for v in xyz],
-            'origin_rpy': [float(v) for v in rpy],
-            'inertia': dict(zip(('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz'),
-                                (float(v) for v in inertia)))}
-
-
-def _model(joints, gravity=(0.0, 0.0, -9.81)):
-    tree = {'joints': [f'j{index}' for index in range(len(joints))],
-            'gravity': [float(v) for v in gravity]}
-    tree.update({f'j{index}': joint for index, joint in enumerate(joints)})
-    return model_from_parameters(flatten_parameters(tree), 'test')
-
-
 def test_pendulum_matches_its_closed_form():
     # A rod swinging about the base y axis; CoM at distance 0.7 m along -z when q = 0.
     mass, length, inertia = 1.3, 0.7, 0.02
-    model = _model([_joint('revolute', (0, 1, 0), mass, (0, 0, -length),
-                           (inertia, 0, 0, inertia, 0, inertia))])
+    model = chain_model([joint('revolute', (0, 1, 0), mass, (0, 0, -length),
+                               (inertia, 0, 0, inertia, 0, inertia))])
     for q, qd, qdd in [(0.3, 1.0, -2.0), (-2.0, -0.5, 0.7), (math.pi / 2, 3.0, 0.0)]:
         expected = (mass * length ** 2 + inertia) * qdd + mass * 9.81 * length * math.sin(q)
         assert inverse_dynamics(model, [q], [qd], [qdd])[0] == pytest.approx(expected, abs=1e-12)
@@ -164,9 +149,10 @@ def test_prismatic_chain_matches_its_closed_form():
     axes = np.array([[1.0, 0, 0], [0.6, 0.8, 0], [0, 0.28, 0.96]])
     masses = np.array([3.0, 2.0, 0.5])
     gravity = np.array([0.3, -1.0, -9.81])
-    model = _model([_joint('prismatic', axis, mass, (0.1, -0.2, 0.3), (0.1, 0.01, 0, 0.2, 0, 0.3),
-                           xyz=(0.2, 0.1, 0.0), rpy=(0.0, 0.0, 0.0))
-                    for axis, mass in zip(axes, masses)], gravity=gravity)
+    model = chain_model([joint('prismatic', axis, mass, (0.1, -0.2, 0.3),
+                               (0.1, 0.01, 0, 0.2, 0, 0.3), xyz=(0.2, 0.1, 0.0),
+                               rpy=(0.0, 0.0, 0.0))
+                         for axis, mass in zip(axes, masses)], gravity=gravity)
     moved = np.array([masses[index:].sum() for index in range(3)])
     mass = moved[np.maximum.outer(np.arange(3), np.arange(3))] * (axes @ axes.T)
     weight = -moved * (axes @ gravity)
@@ -178,47 +164,6 @@ def test_prismatic_chain_matches_its_closed_form():
         np.testing.assert_allclose(gravity_vector(model, q), weight, atol=1e-12, rtol=0)
         np.testing.assert_allclose(inverse_dynamics(model, q, qd, qdd), mass @ qdd + weight,
                                    atol=1e-12, rtol=0)
-
-
-def random_chain(rng, dof):
-    """Return a random serial chain: mixed joints, random axes and origins, dense inertias."""
-    joints = []
-    for _ in range(dof):
-        principal = rng.uniform(0.05, 0.6, 3) ** 2
-        mass = rng.uniform(0.1, 5.0)
-        # principal moments of a box with these squared half-sizes: always physical
-        moments = mass / 3 * np.array([principal[1] + principal[2], principal[0] + principal[2],
-                                       principal[0] + principal[1]])
-        rotation = rpy_to_matrix(rng.uniform(-math.pi, math.pi, 3))
-        inertia = rotation @ np.diag(moments) @ rotation.T
-        joints.append(_joint(
-            'prismatic' if rng.random() < 0.3 else 'revolute',
-            rng.normal(size=3) * rng.uniform(0.5, 2.0), mass, rng.uniform(-0.3, 0.3, 3),
-            inertia[np.triu_indices(3)], rng.uniform(-0.5, 0.5, 3),
-            rng.uniform(-math.pi, math.pi, 3)))
-    return _model(joints, gravity=rng.normal(size=3) * 5.0)
-
-
-def pinocchio_model(model):
-    """Return the same chain as a Pinocchio model, built from the same numbers."""
-    chain = pin.Model()
-    parent = 0
-    for joint in model.joints:
-        kind = (pin.JointModelPrismaticUnaligned if joint.is_prismatic
-                else pin.JointModelRevoluteUnaligned)
-        parent = chain.addJoint(parent, kind(joint.axis),
-                                pin.SE3(rpy_to_matrix(joint.origin_rpy), joint.origin_xyz),
-                                joint.name)
-        chain.appendBodyToJoint(parent, pin.Inertia(joint.mass, joint.com, joint.inertia),
-                                pin.SE3.Identity())
-    chain.gravity = pin.Motion(model.gravity, np.zeros(3))
-    return chain
-
-
-def assert_close(actual, expected, rtol=1e-9):
-    """Assert agreement to rtol relative to the largest entry of the reference."""
-    scale = max(1.0, float(np.abs(expected).max()))
-    np.testing.assert_allclose(actual, expected, rtol=rtol, atol=rtol * scale)
 
 
 @pytest.mark.parametrize('seed_value', range(200))
@@ -333,12 +278,13 @@ def test_saturated_inverse_dynamics_is_the_rnea_clipped_to_the_limits(seed):
     limited = prepare(model_from_node_parameters(parameters))
     out = np.empty(6)
     flags = np.zeros(6, dtype=bool)
-    clipped = limited.saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, out, flags)
+    clipped = limited.saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, SEED_QD, out, flags)
     assert clipped == 3
     np.testing.assert_array_equal(flags, [True, False, True, False, True, False])
     np.testing.assert_array_equal(out, np.clip(tau, -limits, limits))
     # without limits: exactly the RNEA, flags cleared; zero gravity removes g(q)
-    clipped = prepare(seed).saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, out, flags,
+    clipped = prepare(seed).saturated_inverse_dynamics(SEED_Q, SEED_QD, SEED_QDD, SEED_QD, out,
+                                                       flags,
                                                        include_gravity=False)
     assert clipped == 0 and not flags.any()
     np.testing.assert_array_equal(
@@ -346,14 +292,15 @@ def test_saturated_inverse_dynamics_is_the_rnea_clipped_to_the_limits(seed):
     # negative side, and a non-finite input reported as -1
     ones = prepare(model_from_node_parameters(dict(parameters, **{
         f'{name}.effort_limit': 1.0 for name in seed.joint_names})))
-    assert ones.saturated_inverse_dynamics(SEED_Q, SEED_QD, -100 * SEED_QDD, out, flags) > 0
+    assert ones.saturated_inverse_dynamics(SEED_Q, SEED_QD, -100 * SEED_QDD, SEED_QD, out,
+                                           flags) > 0
     assert out.min() == -1.0
     qd = SEED_QD.copy()
     qd[0] = np.nan
-    assert limited.saturated_inverse_dynamics(SEED_Q, qd, SEED_QDD, out, flags) == -1
+    assert limited.saturated_inverse_dynamics(SEED_Q, qd, SEED_QDD, qd, out, flags) == -1
 
 
-def test_prepared_rows_are_read_only_and_shared_per_model(seed):
+def test_prepared_rows_are_read_only_and_shared_perchain_model(seed):
     prepared = prepare(seed)
     assert prepare(seed) is prepared
     with pytest.raises(ValueError):

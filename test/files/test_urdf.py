@@ -27,7 +27,7 @@ from pathlib import Path
 import re
 
 from inverse_dynamics.dynamics import (
-    coriolis_matrix, gravity_vector, inverse_dynamics, mass_matrix)
+    coriolis_matrix, friction_vector, gravity_vector, inverse_dynamics, mass_matrix)
 from inverse_dynamics.model import ConfigError, rpy_to_matrix
 from inverse_dynamics.urdf import (
     convert_urdf, matrix_to_rpy, model_from_urdf, parameters_from_urdf)
@@ -104,8 +104,12 @@ def assert_matches_pinocchio(model, reference, states=20, seed=0):
                      pin.computeCoriolisMatrix(reference, data, q_pin, qd), f'C at q={q}')
         assert_close(gravity_vector(model, q),
                      pin.computeGeneralizedGravity(reference, data, q_pin), f'g at q={q}')
-        assert_close(inverse_dynamics(model, q, qd, qdd),
+        # Pinocchio's dynamics have no friction; it reads <dynamics> into damping, friction.
+        assert_close(inverse_dynamics(model, q, qd, qdd, include_friction=False),
                      pin.rnea(reference, data, q_pin, qd, qdd), f'tau at q={q}')
+        assert_close(friction_vector(model, qd),
+                     reference.damping * qd + reference.friction * np.tanh(qd / 0.01),
+                     f'friction at qd={qd}')
 
 
 # --- real robots --------------------------------------------------------------------------
@@ -504,3 +508,51 @@ def test_the_shipped_planar_urdf_is_the_shipped_planar_robot():
     converted = model_from_urdf(xml, gravity=(0.0, -9.81, 0.0))
     shipped = load_model(FIXTURES.parent.parent / 'config' / 'planar_2r.yaml')
     assert model_to_parameters(converted) == model_to_parameters(shipped)
+
+
+def test_friction_armature_and_link_frames_come_from_the_urdf():
+    from inverse_dynamics.model import make_payload, with_payload
+
+    xml = fixture('drives.urdf')
+    model, notes = convert_urdf(xml, source='drives.urdf')
+    shoulder, elbow = model.joints
+    assert (shoulder.viscous_friction, shoulder.coulomb_friction) == (0.8, 1.5)
+    assert (elbow.viscous_friction, elbow.coulomb_friction) == (0.3, 0.0)
+    assert shoulder.armature == pytest.approx(0.00002 * 100 ** 2, rel=1e-15)
+    assert elbow.armature == 0.0  # mechanicalReduction alone gives no rotor inertia
+    text = '\n'.join(notes)
+    assert ('friction from <dynamics>: damping -> friction.viscous, friction -> '
+            'friction.coulomb, for shoulder, elbow') in text
+    assert ('armature = drake:rotor_inertia x drake:gear_ratio^2 of the <transmission> of '
+            'shoulder') in text
+    # Against Pinocchio, which reads <dynamics> but not Drake's rotor inertia: set it there.
+    reference = pinocchio_model(xml, model.joint_names, GRAVITY)
+    reference.armature = np.array([0.2, 0.0])
+    assert_matches_pinocchio(model_from_urdf(xml, gravity=GRAVITY), reference, states=5)
+    without, notes = convert_urdf(xml, friction=False)
+    assert all(joint.viscous_friction == joint.coulomb_friction == 0.0
+               for joint in without.joints)
+    assert '<dynamics> friction of shoulder, elbow left out (--no-friction)' in notes
+    # tool0 is folded into elbow: a payload given there is the same body in elbow's frame.
+    at_tool = make_payload(model, 1.5, (0.0, 0.0, 0.05), np.diag([0.01, 0.02, 0.03]), 'tool0')
+    rotation = rpy_to_matrix((0.0, math.pi / 2, 0.0))
+    in_elbow = make_payload(model, 1.5, rotation @ [0.0, 0.0, 0.05] + [0.4, 0.0, 0.0],
+                            rotation @ np.diag([0.01, 0.02, 0.03]) @ rotation.T, 'elbow')
+    assert (at_tool.joint, at_tool.frame, in_elbow.joint) == (1, 'tool0', 1)
+    np.testing.assert_allclose(at_tool.com, in_elbow.com, atol=1e-15)
+    np.testing.assert_allclose(at_tool.inertia, in_elbow.inertia, atol=1e-15)
+    q, qd, qdd = np.array([0.3, -0.7]), np.array([0.5, 1.0]), np.array([1.0, -2.0])
+    np.testing.assert_allclose(inverse_dynamics(with_payload(model, at_tool), q, qd, qdd),
+                               inverse_dynamics(with_payload(model, in_elbow), q, qd, qdd),
+                               atol=1e-12)
+    with pytest.raises(ConfigError, match="payload.joint: 'base' is not a joint or link"):
+        make_payload(model, 1.0, frame='base')
+
+
+def test_bad_drive_elements_name_the_element():
+    xml = fixture('drives.urdf')
+    with pytest.raises(ConfigError, match="joint 'elbow': dynamics damping: must be >= 0"):
+        convert_urdf(xml.replace('damping="0.3"', 'damping="-0.3"'), source='drives.urdf')
+    with pytest.raises(ConfigError, match="transmission 'shoulder_transmission': "
+                                          'drake:rotor_inertia value: expected a number'):
+        convert_urdf(xml.replace('value="0.00002"', 'value="light"'), source='drives.urdf')
