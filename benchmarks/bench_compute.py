@@ -108,12 +108,46 @@ def panda_like_parameters():
     return parameters
 
 
+def actuated_parameters(parameters):
+    """
+    Return ``parameters`` with a drive on every joint and a payload on the last link.
+
+    Armature 0.05-0.2 kg m^2, viscous 0.5, Coulomb 1.5 N m per joint, and a 1.5 kg payload
+    with a dense inertia 0.1 m off the last joint's axis: every term of the actuated model
+    is exercised.
+
+    :param parameters: flat parameters of a rigid arm.
+    :return: new flat parameters.
+    """
+    actuated = dict(parameters)
+    for index, name in enumerate(parameters['joints']):
+        actuated[f'{name}.armature'] = 0.05 + 0.15 * index / max(1, len(parameters['joints']))
+        actuated[f'{name}.friction.viscous'] = 0.5
+        actuated[f'{name}.friction.coulomb'] = 1.5
+    actuated.update({'payload.mass': 1.5, 'payload.com': [0.1, 0.02, 0.05],
+                     'payload.inertia.ixx': 0.004, 'payload.inertia.iyy': 0.005,
+                     'payload.inertia.izz': 0.003, 'payload.inertia.ixy': 0.0005})
+    return actuated
+
+
+def friction_closed_form(parameters, qd):
+    """Return viscous qd + coulomb tanh(qd / s) of flat parameters (s default 0.01)."""
+    names = parameters['joints']
+    viscous = np.array([parameters.get(f'{name}.friction.viscous', 0.0) for name in names])
+    coulomb = np.array([parameters.get(f'{name}.friction.coulomb', 0.0) for name in names])
+    smoothing = np.array([parameters.get(f'{name}.friction.smoothing_velocity', 0.01)
+                          for name in names])
+    return viscous * qd + coulomb * np.tanh(qd / smoothing)
+
+
 def pinocchio_model(parameters):
     """
     Build a Pinocchio model, joint by joint, from the same flat parameters.
 
     Reads the numbers directly (defaults as documented for the parameter file: zero origin,
     zero inertia entries, gravity (0, 0, -9.81)), without going through the loader under test.
+    Armature goes into ``model.armature``, the payload onto the last joint's body with
+    ``appendBodyToJoint``; Pinocchio has no friction in its dynamics.
 
     :param parameters: flat parameters (``joints``, ``<joint>.type``, ...).
     :return: a ``pin.Model``.
@@ -141,6 +175,14 @@ def pinocchio_model(parameters):
                         np.array(parameters.get(f'{name}.com', (0.0, 0.0, 0.0)), dtype=float),
                         inertia),
             pin.SE3.Identity())
+    if parameters.get('payload.mass', 0.0):
+        ixx, ixy, ixz, iyy, iyz, izz = (float(parameters.get(f'payload.inertia.{key}', 0.0))
+                                        for key in INERTIA_KEYS)
+        model.appendBodyToJoint(parent, pin.Inertia(
+            float(parameters['payload.mass']), np.array(parameters['payload.com'], dtype=float),
+            np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])), pin.SE3.Identity())
+    model.armature = np.array([float(parameters.get(f'{name}.armature', 0.0))
+                               for name in parameters['joints']])
     return model
 
 
@@ -160,12 +202,13 @@ def _states(dof, count, seed):
             rng.uniform(-5.0, 5.0, (count, dof)))
 
 
-def check_agreement(ours, theirs, count=200, seed=5):
+def check_agreement(ours, theirs, parameters, count=200, seed=5):
     """
     Assert that both libraries compute the same tau, M, C and g on seeded random states.
 
     :param ours: our RobotModel.
     :param theirs: the Pinocchio model of the same robot.
+    :param parameters: its flat parameters (for the friction, which Pinocchio lacks).
     :param count: number of random states.
     :param seed: random seed.
     :return: the largest absolute difference seen, over all quantities.
@@ -177,7 +220,8 @@ def check_agreement(ours, theirs, count=200, seed=5):
     for q, qd, qdd in zip(positions, velocities, accelerations):
         mass, coriolis = mass_and_coriolis(ours, q, qd)
         pairs = {
-            'tau': (inverse_dynamics(ours, q, qd, qdd), pin.rnea(theirs, data, q, qd, qdd)),
+            'tau': (inverse_dynamics(ours, q, qd, qdd),
+                    pin.rnea(theirs, data, q, qd, qdd) + friction_closed_form(parameters, qd)),
             'M': (mass, pin.crba(theirs, data, q)),
             'C': (coriolis, pin.computeCoriolisMatrix(theirs, data, q, qd)),
             'g': (gravity_vector(ours, q), pin.computeGeneralizedGravity(theirs, data, q)),
@@ -188,6 +232,7 @@ def check_agreement(ours, theirs, count=200, seed=5):
         worst['C'] = max(worst['C'], float(np.abs(coriolis_matrix(ours, q, qd) - coriolis).max()))
     batch = inverse_dynamics_batch(ours, positions, velocities, accelerations)
     reference = np.array([pin.rnea(theirs, data, q, qd, qdd)
+                          + friction_closed_form(parameters, qd)
                           for q, qd, qdd in zip(positions, velocities, accelerations)])
     worst['batch'] = float(np.abs(batch - reference).max())
     for key, error in worst.items():
@@ -255,7 +300,12 @@ def bench_robot(label, parameters, rounds):
     theirs = pinocchio_model(parameters)
     data = theirs.createData()
     assert theirs.nv == ours.dof
-    agreement = check_agreement(ours, theirs)
+    agreement = check_agreement(ours, theirs, parameters)
+    driven = actuated_parameters(parameters)
+    ours_driven = model_from_parameters(driven, source=f'{label} with drives and payload')
+    theirs_driven = pinocchio_model(driven)
+    data_driven = theirs_driven.createData()
+    agreement = max(agreement, check_agreement(ours_driven, theirs_driven, driven))
     positions, velocities, accelerations = _states(ours.dof, 1, seed=11)
     q, qd, qdd = positions[0], velocities[0], accelerations[0]
     operations = {
@@ -266,6 +316,12 @@ def bench_robot(label, parameters, rounds):
                      (pin.computeCoriolisMatrix, (theirs, data, q, qd))),
         'gravity': ((gravity_vector, (ours, q)),
                     (pin.computeGeneralizedGravity, (theirs, data, q))),
+        # With armature, friction and a payload: against the rigid tau of the same robot, and
+        # against Pinocchio with its armature and payload (its rnea has no friction to pay).
+        'tau_actuated': ((inverse_dynamics, (ours_driven, q, qd, qdd)),
+                         (pin.rnea, (theirs_driven, data_driven, q, qd, qdd))),
+        'tau_actuated_vs_plain': ((inverse_dynamics, (ours_driven, q, qd, qdd)),
+                                  (inverse_dynamics, (ours, q, qd, qdd))),
     }
     result = {'dof': ours.dof, 'max_abs_error_vs_pinocchio': agreement}
     for name, (mine, reference) in operations.items():
@@ -303,6 +359,10 @@ def run(rounds=25):
                for label, parameters in robots()}
     summary = {
         'tau_ratio_vs_pinocchio': max(r['tau_ratio'] for r in results.values()),
+        'tau_actuated_ratio_vs_pinocchio': max(r['tau_actuated_ratio']
+                                               for r in results.values()),
+        'tau_actuated_ratio_vs_plain': max(r['tau_actuated_vs_plain_ratio']
+                                           for r in results.values()),
         'mcg_ratio_vs_pinocchio': max(r['mcg_ratio'] for r in results.values()),
         'mass_ratio_vs_pinocchio': max(r['mass_ratio'] for r in results.values()),
         'coriolis_ratio_vs_pinocchio': max(r['coriolis_ratio'] for r in results.values()),
@@ -329,7 +389,9 @@ def format_table(report):
              ('mcg', 'M+C+g: mass_and_coriolis+gravity'),
              ('mass', 'M: mass_matrix vs crba'),
              ('coriolis', 'C: coriolis_matrix vs computeC..'),
-             ('gravity', 'g: gravity_vector vs computeG..'))
+             ('gravity', 'g: gravity_vector vs computeG..'),
+             ('tau_actuated', 'tau + drives, payload vs rnea'),
+             ('tau_actuated_vs_plain', 'tau + drives vs tau (ours)'))
     for label, result in report['robots'].items():
         lines.append(f'{label} (agrees with Pinocchio to '
                      f'{result["max_abs_error_vs_pinocchio"]:.1e})')

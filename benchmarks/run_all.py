@@ -43,6 +43,8 @@ import bench_node  # noqa: E402
 
 TARGETS = {
     'tau_ratio_vs_pinocchio': 10.0,
+    'tau_actuated_ratio_vs_plain': 1.1,
+    'tau_actuated_ratio_vs_pinocchio': 2.0,
     'mcg_ratio_vs_pinocchio': 10.0,
     'e2e_loss_1khz': 0.0,
     'e2e_p50_ratio_vs_relay': 1.2,

@@ -249,6 +249,13 @@ def _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau):
 
 
 @njit(**_JIT)
+def _rnea_friction(packed, gravity, q, qd, qdd, tau):
+    """Write into tau the RNEA (armature included) plus the friction at qd."""
+    _rnea(packed, gravity, q, qd, qdd, tau)
+    _add_friction(packed, qd, tau)
+
+
+@njit(**_JIT)
 def _mass_product(packed, rot, pos, accel, direction, value, tangent):
     """
     Write M(q) accel into value and its derivative along direction (in q) into tangent.
@@ -485,7 +492,7 @@ class PreparedModel:
     once by the caller.
     """
 
-    __slots__ = ('model', 'dof', 'effort_limits', '_packed', '_gravity', '__weakref__')
+    __slots__ = ('model', 'dof', 'shape', 'effort_limits', '_packed', '_gravity', '__weakref__')
 
     def __init__(self, model: RobotModel):
         """
@@ -495,6 +502,7 @@ class PreparedModel:
         """
         self.model = model
         self.dof = model.dof
+        self.shape = (model.dof,)
         self.effort_limits = model.effort_limits
         self.effort_limits.flags.writeable = False
         self._packed = _pack(model)
@@ -585,6 +593,19 @@ def _vector(model: RobotModel, name: str, value) -> np.ndarray:
     return array
 
 
+def _state(prepared: PreparedModel, q, qd, qdd):
+    """Return q, qd, qdd as contiguous float64 arrays of the model's size, or raise."""
+    # One call for the three: a control loop pays every Python call in microseconds.
+    shape = prepared.shape
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    qd = np.ascontiguousarray(qd, dtype=np.float64)
+    qdd = np.ascontiguousarray(qdd, dtype=np.float64)
+    if q.shape != shape or qd.shape != shape or qdd.shape != shape:
+        for name, value in (('q', q), ('qd', qd), ('qdd', qdd)):
+            _vector(prepared.model, name, value)
+    return q, qd, qdd
+
+
 def _samples(model: RobotModel, name: str, value) -> np.ndarray:
     array = np.ascontiguousarray(value, dtype=np.float64)
     if array.ndim != 2 or array.shape[1] != model.dof:
@@ -608,11 +629,12 @@ def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True
     :param include_friction: add tau_f.
     :return: efforts [N m | N], shape (dof,).
     """
-    tau = np.empty(model.dof)
-    qd = _vector(model, 'qd', qd)
-    prepare(model).inverse_dynamics_into(
-        _vector(model, 'q', q), qd, _vector(model, 'qdd', qdd),
-        qd if include_friction else np.zeros(model.dof), tau, include_gravity)
+    prepared = prepare(model)
+    q, qd, qdd = _state(prepared, q, qd, qdd)
+    tau = np.empty(prepared.dof)
+    (_rnea_friction if include_friction else _rnea)(
+        prepared._packed, prepared._gravity if include_gravity else _ZERO_GRAVITY,
+        q, qd, qdd, tau)
     return tau
 
 
@@ -711,8 +733,8 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
     return tau
 
 
-_KERNELS = (gather_finite, _actuated_rnea, _saturated_rnea, _rnea_batch, _mass_matrix,
-            _mass_and_coriolis, _add_friction)
+_KERNELS = (gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
+            _rnea_batch, _mass_matrix, _mass_and_coriolis, _add_friction)
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
                      'afterwards; this takes a few seconds)')
 
@@ -743,6 +765,8 @@ def compile_kernels():
                                         np.zeros(1, dtype=bool))
     prepared.inverse_dynamics_batch_into(samples, samples, samples, samples, np.empty((1, 1)))
     prepared.friction_into(vector, np.empty(1))
+    for with_friction in (True, False):  # the two kernels of inverse_dynamics()
+        inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
     prepared.mass_matrix_into(vector, matrix)
     prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
     # The node reads its messages' array.array buffers.
