@@ -18,34 +18,35 @@ Joint-torque regressor of a serial chain: tau = Y(q, qd, qdd) pi, linear in the 
 Legend (SI units): N joints, P = 13 N parameters; q, qd, qdd joint positions, velocities and
 accelerations [rad, rad/s, rad/s^2 | m, m/s, m/s^2]; tau efforts [N m | N]. For link j (the
 link that joint j carries), in the frame of joint j: m mass [kg], c centre of mass [m],
-h = m c first moment [kg m], I = I_c + m (|c|^2 E - c c^T) inertia about the joint-frame ORIGIN
+h = m c first moment [kg m], I = I_c + m (|c|^2 E - c c^T) inertia about the joint-frame origin
 [kg m^2] (parallel-axis theorem; I_c about the CoM as in the model, E the 3x3 identity).
 Joint i's actuator: armature J_i [kg m^2 | kg], viscous friction F_v,i [N m s/rad | N s/m],
 Coulomb friction F_c,i [N m | N] smoothed by tanh(qd_i / s_i), s_i the smoothing velocity
 [rad/s | m/s].
 
 Parameter vector (Pinocchio's ``Inertia.toDynamicParameters`` for each link, then the
-actuators)::
+actuators), joints numbered 0 .. N - 1 in model order::
 
-    pi = [pi_1, ..., pi_N, a_1, ..., a_N]
-    pi_j = [m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]      (index 10 j ...)
-    a_i = [J_i, F_v,i, F_c,i]                                       (index 10 N + 3 i ...)
+    pi = [pi_0, ..., pi_{N-1}, a_0, ..., a_{N-1}]
+    pi_j = [m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]    at pi[10 j : 10 j + 10]
+    a_i = [J_i, F_v,i, F_c,i]                                     at pi[10 N + 3 i : ... + 3]
 
-and tau = Y pi + (nothing else): gravity enters, as in the RNEA, as a base acceleration -g.
+Gravity is included, as in the RNEA, as a base acceleration -g: tau = Y pi exactly.
 
-Derivation (Atkeson, An, Hollerbach 1986; Khalil and Dombre 2002, ch. 9 and 12; Featherstone
-2008, sec. 2.13): with w_j, dw_j the angular velocity and acceleration of link j and a_j the
-(classical) linear acceleration of its frame origin O_j, all in frame j, the Newton-Euler
-force and moment about O_j that the link needs are linear in pi_j::
+Derivation (Atkeson, An, Hollerbach 1986, Int. J. Robotics Research 5(3); Khalil and Dombre
+2002; Featherstone 2008, ch. 2): with w_j, dw_j the angular velocity and acceleration of link j
+and a_j the (classical) linear acceleration of its frame origin O_j, all in frame j, the
+Newton-Euler force and moment about O_j that the link needs are linear in pi_j::
 
     f_j = m a_j + dw_j x h + w_j x (w_j x h)
     n_j = I dw_j + w_j x (I w_j) + h x a_j        i.e.  (n_j, f_j) = A(w_j, dw_j, a_j) pi_j
 
-with A a 6x10 matrix (the spatial form I a + v x* I v = A pi_j). Joint i transmits the
-wrenches of links j >= i: tau_i = sum_{j >= i} S_i^T X_{j->i}^T A_j pi_j. Because the power
-of a wrench does not depend on the frame, S_i^T X_{j->i}^T = (X_{i->j} S_i)^T: joint i's
-unit motion s_ij = (u, t) carried into frame j (u angular, t linear velocity of O_j per unit
-qd_i). So Y's block (row i, link j) is s_ij^T A_j, zero for j < i, which in closed form is::
+with A a 6x10 matrix (in spatial form, I a + v x* I v = A pi_j). Joint i transmits the
+wrenches of links j >= i: tau_i = sum_{j >= i} S_i^T (X_ij)^T A_j pi_j, with X_ij the motion
+transform from frame i to frame j, so that (X_ij)^T carries a wrench from frame j to frame i.
+Since S_i^T (X_ij)^T = (X_ij S_i)^T, the block (row i, link j) of Y is s_ij^T A_j, with
+s_ij = X_ij S_i = (u, t) joint i's unit motion carried into frame j (u angular velocity, t
+linear velocity of O_j, per unit qd_i); it is zero for j < i. In closed form::
 
     Y[i, m]     = t . a_j
     Y[i, h]     = t x dw_j + (t . w_j) w_j - |w_j|^2 t + a_j x u
@@ -380,7 +381,7 @@ def model_from_parameter_vector(model: RobotModel, pi) -> ActuatedModel:
     :return: an :class:`ActuatedModel`: the model (source ``'parameter vector'``) and the
         armature, viscous and Coulomb arrays of ``pi``.
     :raises ConfigError: if ``pi`` is not physically consistent (m < 0, m = 0 with h != 0, the
-        inertia about the CoM not positive semi-definite, a negative actuator value), naming
+        inertia about the CoM not positive semi-definite, an actuator value < 0), naming
         the link or joint and the reason.
     """
     count = parameter_count(model)
@@ -421,10 +422,11 @@ def model_from_parameter_vector(model: RobotModel, pi) -> ActuatedModel:
             parameters[f'{joint.name}.effort_limit'] = joint.effort_limit
     actuators = pi[LINK_PARAMETERS * n:].reshape(n, ACTUATOR_PARAMETERS)
     for (j, column), value in np.ndenumerate(actuators):
-        if not value >= 0.0:
+        if not (math.isfinite(value) and value >= 0.0):
             raise ConfigError(
                 f'{PARAMETER_VECTOR_SOURCE}: {model.joint_names[j]}.'
-                f'{ACTUATOR_PARAMETER_NAMES[column]}: must be >= 0, got {float(value)!r}')
+                f'{ACTUATOR_PARAMETER_NAMES[column]}: must be finite and >= 0, '
+                f'got {float(value)!r}')
     return ActuatedModel(model_from_parameters(parameters, source=PARAMETER_VECTOR_SOURCE),
                          armature=actuators[:, 0].copy(), viscous=actuators[:, 1].copy(),
                          coulomb=actuators[:, 2].copy())

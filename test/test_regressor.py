@@ -231,10 +231,10 @@ def test_parameter_names_label_the_columns(planar):
 
 
 def test_planar_2r_has_eleven_base_parameters(planar):
-    # Khalil and Dombre 2002, sec. 12.5: link 1 only turns about z, so of its parameters only
-    # ZZ1 (merged with the shoulder's armature), MX1 and MY1 act, and link 2's mass regroups
-    # into them as ZZ1R = ZZ1 + m2 l1^2, MX1R = MX1 + m2 l1; link 2 keeps ZZ2, MX2, MY2. With
-    # the other five actuator parameters: 11 of 26.
+    # Base parameters (Khalil and Dombre 2002): link 1 only turns about z, so of its
+    # parameters only ZZ1 (merged with the shoulder's armature), MX1 and MY1 act, and link 2's
+    # mass regroups into them as ZZ1R = ZZ1 + m2 l1^2, MX1R = MX1 + m2 l1; link 2 keeps ZZ2,
+    # MX2, MY2 (about its origin). With the other five actuator parameters: 11 of 26.
     names = parameter_names(planar)
     column = {name: index for index, name in enumerate(names)}
     rng = np.random.default_rng(31)
@@ -313,9 +313,10 @@ def test_massless_link_comes_back_with_its_centre_of_mass_at_the_origin(planar):
     ({16: 0.2}, 'elbow.inertia: must be positive semi-definite'),
     ({10: 0.0, 11: 0.0}, 'elbow.inertia: must be zero for a massless link'),
     ({10: 0.0}, 'elbow.mcx, .mcy, .mcz: must be zero for a massless link (m = 0), got [0.6'),
-    ({20: -0.01}, 'shoulder.armature: must be >= 0, got -0.01'),
-    ({24: -0.5}, 'elbow.viscous: must be >= 0, got -0.5'),
-    ({25: math.nan}, 'elbow.coulomb: must be >= 0, got nan'),
+    ({20: -0.01}, 'shoulder.armature: must be finite and >= 0, got -0.01'),
+    ({21: math.inf}, 'shoulder.viscous: must be finite and >= 0, got inf'),
+    ({24: -0.5}, 'elbow.viscous: must be finite and >= 0, got -0.5'),
+    ({25: math.nan}, 'elbow.coulomb: must be finite and >= 0, got nan'),
 ])
 def test_inconsistent_parameter_vector_raises_naming_link_and_reason(planar, entries, message):
     pi = model_to_parameter_vector(planar)
