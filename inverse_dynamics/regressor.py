@@ -211,7 +211,8 @@ def _regressor_batch(origin_rotation, origin_xyz, axis, prismatic, gravity, smoo
                    q[k], qd[k], qdd[k], rot, motion, out[k])
 
 
-# The kernels' view of a model, built once per model: RobotModel is immutable.
+# The kernels' view of a model, kept per model (RobotModel is immutable): building it takes
+# about three times as long as a whole 6-joint regressor call.
 _CHAINS = weakref.WeakKeyDictionary()
 
 
