@@ -1,0 +1,764 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Joint-state recordings for the offline tools: CSV files and ROS 2 bags in, CSV and bags out.
+
+:func:`read_recording` returns a :class:`Recording` in the model's joint order (SI units,
+REP 103: s, rad or m, rad/s or m/s, rad/s^2 or m/s^2, N m or N). The input is told apart by
+what it is, not by its name: a directory with ``metadata.yaml`` or a file starting with
+SQLite's or MCAP's magic bytes is a ROS 2 bag, any other text file is CSV.
+
+- CSV: one header row naming the columns (``#`` comment lines may precede it), ``time`` [s]
+  and ``position.<joint>`` for every model joint, optionally ``velocity.<joint>``,
+  ``acceleration.<joint>`` and ``effort.<joint>`` (for every joint or for none); other columns
+  are ignored. Parsed by numpy's C reader (``np.loadtxt``).
+- Bags: the ``sensor_msgs/msg/JointState`` messages on one topic, read by joint name, timed by
+  their header stamps. Read with rosbags (pure Python, both storage formats, no ROS install),
+  an optional dependency imported only when a bag is read or written.
+
+:func:`derivative` is a zero-phase (non-causal) Savitzky-Golay differentiator on non-uniform
+stamps; :func:`complete` fills missing velocities and accelerations with it. The writers
+(:func:`write_csv`, :func:`write_joint_state_bag`) are atomic: they write a temporary sibling
+and rename it, so a failed write leaves nothing behind.
+
+Reference: A. Savitzky, M. J. E. Golay, "Smoothing and differentiation of data by simplified
+least squares procedures", Analytical Chemistry 36(8), 1964.
+"""
+
+from dataclasses import dataclass, replace
+import io
+import math
+import os
+from pathlib import Path
+import re
+import shutil
+import struct
+import tempfile
+from typing import Dict, Optional, Sequence, Tuple
+import uuid
+import warnings
+
+from inverse_dynamics import ConfigError
+import numpy as np
+
+KINDS = ('position', 'velocity', 'acceleration', 'effort')
+OPTIONAL_KINDS = ('velocity', 'acceleration', 'effort')
+JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
+SQLITE_MAGIC = b'SQLite format 3\x00'
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+ROS1_MAGIC = b'#ROSBAG V2.0'
+BAG_STORAGES = ('mcap', 'sqlite3')
+ROSBAGS_HINT = ('reading and writing ROS 2 bags needs the Python package rosbags: '
+                'pip install rosbags (or run make in the inverse_dynamics repository)')
+# Differentiator defaults: a cubic over 9 samples is exact for cubics on any stamps (quartics
+# at the centre of a uniform window) and still averages the noise (gain 0.34/h, against
+# 0.71/h for a central difference).
+DEFAULT_HALF_WINDOW = 4
+DEFAULT_DEGREE = 3
+_CHUNK = 1 << 15  # samples per block of the differentiator: bounds its memory to a few MB
+
+
+def _frozen(array) -> np.ndarray:
+    array = np.ascontiguousarray(array)
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """
+    A joint-state recording in model joint order; arrays are read-only.
+
+    ``time`` [s], shape (samples,), strictly increasing: a CSV's ``time`` column as written, or
+    for a bag the seconds since its first header stamp (so float64 keeps nanoseconds).
+    ``position`` [rad | m], ``velocity`` [rad/s | m/s], ``acceleration`` [rad/s^2 | m/s^2] and
+    ``effort`` [N m | N] have shape (samples, dof); the last three are None when the input did
+    not have them. ``stamps_ns`` (int64): a bag's header stamps [ns], to be copied into output
+    messages exactly; for a CSV, ``round(time * 1e9)``. ``notes`` say what was derived or
+    skipped, for the tools to print in their output header.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    velocity: Optional[np.ndarray]
+    acceleration: Optional[np.ndarray]
+    effort: Optional[np.ndarray]
+    joint_names: Tuple[str, ...]
+    source: str
+    stamps_ns: np.ndarray
+    notes: Tuple[str, ...] = ()
+
+    @property
+    def samples(self) -> int:
+        """Return the number of samples."""
+        return len(self.time)
+
+    @property
+    def dof(self) -> int:
+        """Return the number of joints."""
+        return len(self.joint_names)
+
+
+def _recording(time, arrays, joint_names, source, stamps_ns, notes=()) -> Recording:
+    return Recording(
+        time=_frozen(time),
+        **{kind: None if arrays.get(kind) is None else _frozen(arrays[kind]) for kind in KINDS},
+        joint_names=tuple(joint_names),
+        source=source,
+        stamps_ns=_frozen(np.asarray(stamps_ns, dtype=np.int64)),
+        notes=tuple(notes),
+    )
+
+
+def read_recording(path, joint_names: Sequence[str], topic: str = '/joint_states') -> Recording:
+    """
+    Read a joint-state recording: a CSV file or a ROS 2 bag (directory, ``.mcap`` or ``.db3``).
+
+    :param path: the CSV file, the bag directory or a single bag storage file.
+    :param joint_names: the model's joints, in model order (``model.joint_names``).
+    :param topic: for bags, the ``sensor_msgs/msg/JointState`` topic to read.
+    :return: a :class:`Recording` without derived rates (see :func:`complete`).
+    :raises ConfigError: one line naming the file and what is wrong with it.
+    """
+    name = os.fspath(path)
+    joint_names = tuple(joint_names)
+    kind = _input_kind(name)
+    if kind == 'csv':
+        return _read_csv(name, joint_names)
+    return _read_bag(name, kind, joint_names, topic)
+
+
+def _input_kind(name: str) -> str:
+    if os.path.isdir(name):
+        if not os.path.isfile(os.path.join(name, 'metadata.yaml')):
+            raise ConfigError(f'{name}: a directory without metadata.yaml, so not a ROS 2 bag '
+                              '(expected a CSV file or a ROS 2 bag)')
+        return 'directory'
+    try:
+        with open(name, 'rb') as stream:
+            head = stream.read(4096)
+    except FileNotFoundError:
+        raise ConfigError(f'{name}: no such file or directory') from None
+    except OSError as error:
+        raise ConfigError(f'{name}: cannot read: {error.strerror}') from error
+    if head.startswith(SQLITE_MAGIC):
+        return 'sqlite3'
+    if head.startswith(MCAP_MAGIC):
+        return 'mcap'
+    if head.startswith(ROS1_MAGIC):
+        raise ConfigError(f'{name}: a ROS 1 bag, not supported (convert it to a ROS 2 bag: '
+                          f'rosbags-convert --src {name} --dst <directory>)')
+    if b'\0' in head or not _is_text(head):
+        raise ConfigError(f'{name}: neither a CSV file nor a ROS 2 bag (not text, and no SQLite '
+                          'or MCAP magic bytes)')
+    return 'csv'
+
+
+def _is_text(head: bytes) -> bool:
+    try:
+        head.decode('utf-8')
+    except UnicodeDecodeError as error:
+        # A multi-byte character cut by the 4096-byte read is still text.
+        return error.start >= len(head) - 3
+    return True
+
+
+# --- CSV ------------------------------------------------------------------------------------
+
+def _read_csv(name: str, joint_names: Tuple[str, ...]) -> Recording:
+    try:
+        with open(name, 'rb') as stream:
+            content = stream.read()
+    except OSError as error:
+        raise ConfigError(f'{name}: cannot read: {error.strerror}') from error
+    header, header_line, body_start = _csv_header(name, content)
+    columns = [column.strip() for column in header.split(',')]
+    index = {}
+    for number, column in enumerate(columns):
+        if column in index:
+            raise ConfigError(f'{name}: line {header_line}: column {column!r} appears twice')
+        index[column] = number
+    if 'time' not in index:
+        raise ConfigError(f'{name}: no time column in the header (line {header_line}); found: '
+                          f'{", ".join(columns)}')
+    wanted = {'time': [index['time']]}
+    for kind in KINDS:
+        present = [joint for joint in joint_names if f'{kind}.{joint}' in index]
+        missing = [joint for joint in joint_names if f'{kind}.{joint}' not in index]
+        if kind == 'position' and missing:
+            raise ConfigError(f'{name}: no position.{missing[0]} column (every model joint needs '
+                              f'one); found: {", ".join(columns)}')
+        if present and missing:
+            raise ConfigError(
+                f'{name}: {kind} columns for some joints only: has '
+                f'{", ".join(f"{kind}.{joint}" for joint in present)}, lacks '
+                f'{", ".join(f"{kind}.{joint}" for joint in missing)} (give all or none)')
+        if present:
+            wanted[kind] = [index[f'{kind}.{joint}'] for joint in joint_names]
+    used = sorted({number for numbers in wanted.values() for number in numbers})
+    # The last column is read as well, so that loadtxt rejects rows shorter than the header;
+    # the comma count below catches longer ones.
+    usecols = sorted(set(used) | {len(columns) - 1})
+    body = content[body_start:]
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', UserWarning)  # 'input contained no data'
+            table = np.loadtxt(io.BytesIO(body), delimiter=',', comments=None, usecols=usecols,
+                               dtype=np.float64, ndmin=2, encoding='utf-8')
+    except ValueError as error:
+        raise _csv_parse_error(name, body, header_line, columns, error) from None
+    rows = table.shape[0]
+    if body.count(b',') != rows * (len(columns) - 1):
+        raise _csv_width_error(name, body, header_line, columns)
+    place_of = {number: place for place, number in enumerate(usecols)}
+    arrays = {kind: table[:, [place_of[number] for number in numbers]]
+              for kind, numbers in wanted.items()}
+    time = arrays.pop('time')[:, 0]
+    finite = np.isfinite(table)
+    if not finite.all():
+        row, place = np.argwhere(~finite)[0]
+        line = _csv_line_numbers(body, header_line)[row]
+        raise ConfigError(f'{name}: line {line}, column {columns[usecols[place]]}: must be '
+                          f'finite, got {table[row, place]!r}')
+    if rows < 2:
+        raise ConfigError(f'{name}: {rows} sample{"" if rows == 1 else "s"}; a recording needs '
+                          'at least 2')
+    _check_increasing(name, time, lambda row: (
+        f'line {_csv_line_numbers(body, header_line)[row]} (time {time[row]!r})'))
+    return _recording(time, arrays, joint_names, name, np.round(time * 1e9))
+
+
+def _csv_header(name: str, content: bytes):
+    """Return the header row, its line number (1-based) and the offset of the next line."""
+    position = 0
+    line = 0
+    while position < len(content):
+        end = content.find(b'\n', position)
+        end = len(content) if end < 0 else end + 1
+        line += 1
+        text = content[position:end].strip()
+        position = end
+        if text and not text.startswith(b'#'):
+            try:
+                return text.decode('utf-8'), line, position
+            except UnicodeDecodeError:
+                break
+    raise ConfigError(f'{name}: no CSV header row (expected a line naming the columns: time, '
+                      'position.<joint>, ...)')
+
+
+def _csv_line_numbers(body: bytes, header_line: int) -> np.ndarray:
+    """Return the file line number of every data row, the slow way (for error messages)."""
+    return np.array([header_line + 1 + number for number, line in enumerate(body.split(b'\n'))
+                     if line not in (b'', b'\r')], dtype=np.int64)
+
+
+_NOT_A_NUMBER = re.compile(r'could not convert string (.*) to float64 at row (\d+), column (\d+)')
+_TOO_SHORT = re.compile(r'invalid column index \d+ at row (\d+) with (\d+) columns')
+
+
+def _csv_parse_error(name, body, header_line, columns, error) -> ConfigError:
+    """Translate loadtxt's error (rows counted without blank lines) into file lines."""
+    text = ' '.join(str(error).split())
+    match = _NOT_A_NUMBER.search(text)
+    if match:
+        line = _csv_line_numbers(body, header_line)[int(match.group(2))]
+        return ConfigError(f'{name}: line {line}, column {columns[int(match.group(3)) - 1]}: not '
+                           f'a number: {match.group(1)}')
+    match = _TOO_SHORT.search(text)
+    if match:
+        line = _csv_line_numbers(body, header_line)[int(match.group(1)) - 1]
+        return ConfigError(f'{name}: line {line}: {match.group(2)} values, expected '
+                           f'{len(columns)} (one per header column)')
+    return ConfigError(f'{name}: not a numeric CSV table: {text}')
+
+
+def _csv_width_error(name, body, header_line, columns) -> ConfigError:
+    for number, line in enumerate(body.split(b'\n')):
+        values = line.count(b',') + 1
+        if line not in (b'', b'\r') and values != len(columns):
+            return ConfigError(f'{name}: line {header_line + 1 + number}: {values} values, '
+                               f'expected {len(columns)} (one per header column)')
+    return ConfigError(f'{name}: rows of unequal length')
+
+
+def _check_increasing(name: str, values: np.ndarray, describe) -> None:
+    """Raise unless ``values`` increase strictly; ``describe(row)`` names a row."""
+    bad = np.flatnonzero(~(np.diff(values) > 0))
+    if bad.size:
+        row = int(bad[0])
+        raise ConfigError(f'{name}: time must increase strictly, but {describe(row + 1)} comes '
+                          f'after {describe(row)}')
+
+
+# --- ROS 2 bags -----------------------------------------------------------------------------
+
+def _import_rosbags():
+    """Return the rosbags modules used here, or raise ConfigError saying what to install."""
+    try:
+        from rosbags import highlevel, rosbag2, serde, typesys
+    except ImportError as error:
+        raise ConfigError(ROSBAGS_HINT) from error
+    return highlevel, rosbag2, serde, typesys
+
+
+def _bag_errors(rosbag2, serde, highlevel):
+    """Return the exceptions by which rosbags reports an unreadable or corrupt bag."""
+    return (highlevel.AnyReaderError, rosbag2.ReaderError, serde.SerdeError, OSError,
+            ValueError, TypeError, KeyError, IndexError, EOFError, struct.error)
+
+
+def _one_line(error) -> str:
+    return ' '.join(str(error).split()) or type(error).__name__
+
+
+def _read_bag(name: str, kind: str, joint_names: Tuple[str, ...], topic: str) -> Recording:
+    highlevel, rosbag2, serde, typesys = _import_rosbags()
+    typestore = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
+    with tempfile.TemporaryDirectory(prefix='inverse_dynamics_bag_') as scratch:
+        try:
+            reader = highlevel.AnyReader([_rosbags_path(name, kind, scratch)],
+                                         default_typestore=typestore)
+            with reader:
+                return _read_joint_states(name, reader, joint_names, topic)
+        except ConfigError:
+            raise
+        except _bag_errors(rosbag2, serde, highlevel) as error:
+            raise ConfigError(f'{name}: cannot read the bag: {_one_line(error)}') from error
+
+
+def _rosbags_path(name: str, kind: str, scratch: str):
+    """Return a path rosbags opens as ``kind``; it goes by the suffix, this module by content."""
+    path = Path(name).absolute()
+    suffix = {'mcap': '.mcap', 'sqlite3': '.db3'}.get(kind)
+    if suffix is None or path.suffix == suffix:
+        return path
+    alias = Path(scratch) / ('recording' + suffix)
+    os.symlink(path, alias)
+    return alias
+
+
+class _Layout:
+    """Where the model's joints are in messages naming ``names`` (cached per name tuple)."""
+
+    def __init__(self, names: Tuple[str, ...], joint_names: Tuple[str, ...]):
+        self.width = len(names)
+        where = {}
+        self.problem = None
+        for number, joint in enumerate(names):
+            if joint in where and joint in joint_names:
+                self.problem = f'names joint {joint} twice'
+            where.setdefault(joint, number)
+        missing = [joint for joint in joint_names if joint not in where]
+        # Messages naming none of the model's joints come from another publisher on the same
+        # topic (a gripper, say): they are skipped and counted. A message with only some of the
+        # joints means the recording does not fit the model: that is an error.
+        self.skip = len(missing) == len(joint_names)
+        if missing and not self.skip and self.problem is None:
+            self.problem = (f'lacks joint{"s" if len(missing) > 1 else ""} {", ".join(missing)}'
+                            f' (names: {", ".join(names)})')
+        self.columns = None if self.skip else np.array([where.get(joint, -1)
+                                                        for joint in joint_names])
+
+
+def _read_joint_states(name, reader, joint_names, topic) -> Recording:
+    topics = reader.topics
+    if topic not in topics:
+        found = ', '.join(f'{other} [{info.msgtype}]' for other, info in sorted(topics.items()))
+        raise ConfigError(f'{name}: no topic {topic} in the bag; topics: {found or "none"}')
+    info = topics[topic]
+    if info.msgtype != JOINT_STATE_TYPE:
+        raise ConfigError(f'{name}: topic {topic} has type {info.msgtype}, expected '
+                          f'{JOINT_STATE_TYPE}')
+    deserialize = reader.typestore.deserialize_cdr
+    layouts = {}
+    groups = {}  # layout -> message numbers, in order
+    positions, velocities, efforts = [], [], []
+    header_stamps, receive_stamps, kept = [], [], []
+    with_velocity = with_effort = True
+    skipped = 0
+    for number, (connection, received, raw) in enumerate(
+            reader.messages(connections=info.connections)):
+        message = deserialize(raw, connection.msgtype)
+        names = tuple(message.name)
+        layout = layouts.get(names)
+        if layout is None:
+            layout = layouts[names] = _Layout(names, joint_names)
+        stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+        if layout.skip:
+            skipped += 1
+            continue
+        position, velocity, effort = message.position, message.velocity, message.effort
+        problem = layout.problem
+        if problem is None and len(position) != layout.width:
+            problem = f'has {len(position)} positions for {layout.width} names'
+        elif problem is None and len(velocity) not in (0, layout.width):
+            problem = f'has {len(velocity)} velocities for {layout.width} names'
+        elif problem is None and len(effort) not in (0, layout.width):
+            problem = f'has {len(effort)} efforts for {layout.width} names'
+        if problem is not None:
+            raise ConfigError(f'{name}: {topic} message {number} (stamp {_format_stamp(stamp)})'
+                              f': {problem}')
+        groups.setdefault(layout, []).append(len(kept))
+        kept.append(number)
+        header_stamps.append(stamp)
+        receive_stamps.append(received)
+        positions.append(position)
+        with_velocity = with_velocity and len(velocity) > 0
+        with_effort = with_effort and len(effort) > 0
+        velocities.append(velocity)
+        efforts.append(effort)
+    if not kept:
+        detail = (f'; {skipped} name none of the model joints ({", ".join(joint_names)})'
+                  if skipped else '')
+        raise ConfigError(f'{name}: no {JOINT_STATE_TYPE} messages with the model joints on '
+                          f'{topic}{detail}')
+    notes = []
+    if skipped:
+        notes.append(f'{skipped} {topic} messages without any model joint skipped')
+    stamps = np.array(header_stamps, dtype=np.int64)
+    if not stamps.any():
+        stamps = np.array(receive_stamps, dtype=np.int64)
+        notes.append('header stamps are all zero: time is the bag receive time')
+    arrays = {'position': _gather(positions, groups, len(kept), len(joint_names))}
+    if with_velocity:
+        arrays['velocity'] = _gather(velocities, groups, len(kept), len(joint_names))
+    if with_effort:
+        arrays['effort'] = _gather(efforts, groups, len(kept), len(joint_names))
+    if len(kept) < 2:
+        raise ConfigError(f'{name}: 1 {topic} message with the model joints; a recording needs '
+                          'at least 2')
+    kept = np.array(kept)
+    _check_increasing(name, stamps, lambda row: (
+        f'message {kept[row]} (stamp {_format_stamp(stamps[row])})'))
+    time = (stamps - stamps[0]) * 1e-9
+    return _recording(time, arrays, joint_names, name, stamps, notes)
+
+
+def _gather(rows, groups, samples: int, dof: int) -> np.ndarray:
+    """Stack per-message arrays, picking the model's joints by each layout's columns."""
+    out = np.empty((samples, dof))
+    for layout, numbers in groups.items():
+        if len(numbers) == samples:
+            out[:] = np.array(rows)[:, layout.columns]
+        else:
+            out[numbers] = np.array([rows[number] for number in numbers])[:, layout.columns]
+    return out
+
+
+def _format_stamp(stamp_ns: int) -> str:
+    seconds, nanoseconds = divmod(int(stamp_ns), 1_000_000_000)
+    return f'{seconds}.{nanoseconds:09d} s'
+
+
+# --- Derivatives ----------------------------------------------------------------------------
+
+def _derivative_weights(time: np.ndarray, half_window: int, degree: int):
+    """
+    Yield (rows, columns, weights) blocks of the differentiator: d[rows] = sum weights y[columns].
+
+    ``columns`` and ``weights`` have shape (len(rows), 2 half_window + 1).
+    """
+    samples = len(time)
+    width = 2 * half_window + 1
+    powers = np.arange(degree + 1)
+    unit = np.zeros((degree + 1, 1))
+    unit[1] = 1.0  # picks the linear coefficient: the slope at the centre
+    for first in range(0, samples, _CHUNK):
+        rows = np.arange(first, min(first + _CHUNK, samples))
+        starts = np.clip(rows - half_window, 0, samples - width)
+        columns = starts[:, None] + np.arange(width)
+        offsets = time[columns] - time[rows, None]
+        scale = np.abs(offsets).max(axis=1)
+        vandermonde = (offsets / scale[:, None])[:, :, None] ** powers
+        gram = vandermonde.transpose(0, 2, 1) @ vandermonde
+        solution = np.linalg.solve(gram, np.broadcast_to(unit, (len(rows), degree + 1, 1)))
+        weights = (vandermonde @ solution)[:, :, 0] / scale[:, None]
+        yield rows, columns, weights, offsets
+
+
+def _check_derivative_arguments(time, samples, half_window, degree):
+    if half_window < 1 or not 1 <= degree <= 2 * half_window:
+        raise ValueError(f'need half_window >= 1 and 1 <= degree <= 2 half_window, got '
+                         f'half_window={half_window}, degree={degree}')
+    if time.ndim != 1 or time.shape[0] != samples:
+        raise ValueError(f'time must have shape ({samples},), got {time.shape}')
+    if samples < 2 * half_window + 1:
+        raise ValueError(f'{samples} samples, fewer than the window of '
+                         f'{2 * half_window + 1}')
+    if not np.all(np.diff(time) > 0):
+        raise ValueError('time must increase strictly')
+
+
+def derivative(time, values, half_window: int = DEFAULT_HALF_WINDOW,
+               degree: int = DEFAULT_DEGREE) -> np.ndarray:
+    """
+    Return d values / d time by a zero-phase local polynomial fit (Savitzky-Golay).
+
+    At every sample, a polynomial of ``degree`` is fitted by least squares to the
+    ``2 half_window + 1`` samples around it (their own, non-uniform stamps) and differentiated at
+    that sample. The window is centred, so nothing lags; within ``half_window`` of either end it
+    is the first or last ``2 half_window + 1`` samples instead (a one-sided fit, less smooth).
+
+    Exact (to rounding) for polynomials up to ``degree`` on any stamps, and on a uniform grid
+    for ``degree + 1`` at the centre of the window. For a smooth signal with
+    ``|d^(p+1) y / dt^(p+1)| <= M`` (p = ``degree``), the error at sample i is at most
+    ``M / (p+1)! sum_j |w_ij| |t_j - t_i|^(p+1)`` (w: the fit's weights); on a uniform grid of
+    step h with the defaults (p = 3, 9 samples) that is 1.43 M h^3 inside and 82 M h^3 at the
+    ends (for a quartic-exact centre the interior error is in fact O(h^4)). White noise of
+    standard deviation s becomes 0.34 s / h inside (a central difference: 0.71 s / h).
+
+    :param time: sample times [s], shape (samples,), strictly increasing.
+    :param values: shape (samples,) or (samples, n), in any unit u.
+    :param half_window: samples on each side of the centre (the window is 2 half_window + 1).
+    :param degree: polynomial degree, 1 <= degree <= 2 half_window.
+    :return: the derivative [u/s], shaped like ``values``.
+    :raises ValueError: for fewer samples than the window, non-increasing time or bad sizes.
+    """
+    time = np.asarray(time, dtype=np.float64)
+    values = np.asarray(values, dtype=np.float64)
+    _check_derivative_arguments(time, values.shape[0] if values.ndim else 0, half_window,
+                                degree)
+    flat = values.reshape(len(values), -1)
+    out = np.empty_like(flat)
+    for rows, columns, weights, _ in _derivative_weights(time, half_window, degree):
+        block = out[rows[0]:rows[-1] + 1]
+        block[:] = weights[:, :1] * flat[columns[:, 0]]
+        for place in range(1, columns.shape[1]):
+            block += weights[:, place:place + 1] * flat[columns[:, place]]
+    return out.reshape(values.shape)
+
+
+def derivative_error_bound(time, bound: float, half_window: int = DEFAULT_HALF_WINDOW,
+                           degree: int = DEFAULT_DEGREE) -> np.ndarray:
+    """
+    Return the worst-case truncation error of :func:`derivative` at every sample.
+
+    :param time: sample times [s], as for :func:`derivative`.
+    :param bound: M >= |d^(degree+1) y / dt^(degree+1)| over the recording [u/s^(degree+1)].
+    :param half_window: as for :func:`derivative`.
+    :param degree: as for :func:`derivative`.
+    :return: M / (degree+1)! sum_j |w_ij| |t_j - t_i|^(degree+1) [u/s], shape (samples,);
+        rounding of the values is not included.
+    """
+    time = np.asarray(time, dtype=np.float64)
+    _check_derivative_arguments(time, len(time), half_window, degree)
+    out = np.empty(len(time))
+    for rows, _, weights, offsets in _derivative_weights(time, half_window, degree):
+        out[rows] = (np.abs(weights) * np.abs(offsets) ** (degree + 1)).sum(axis=1)
+    return out * (bound / math.factorial(degree + 1))
+
+
+def complete(recording: Recording, half_window: int = DEFAULT_HALF_WINDOW,
+             degree: int = DEFAULT_DEGREE) -> Recording:
+    """
+    Return ``recording`` with velocity and acceleration filled in where it has none.
+
+    Velocity is derived from positions, acceleration from velocities (recorded or derived), by
+    :func:`derivative`; the notes say which were derived and how.
+
+    :param recording: the recording.
+    :param half_window: samples on each side of the differentiator's centre.
+    :param degree: the differentiator's polynomial degree.
+    :return: a new :class:`Recording` (the same one if nothing was missing).
+    :raises ConfigError: if the recording is shorter than the differentiator's window.
+    """
+    if recording.velocity is not None and recording.acceleration is not None:
+        return recording
+    width = 2 * half_window + 1
+    if recording.samples < width:
+        raise ConfigError(f'{recording.source}: {recording.samples} samples, too few to derive '
+                          f'rates (the differentiator needs at least {width})')
+    method = (f'by a zero-phase local degree-{degree} least-squares fit over {width} samples '
+              '(Savitzky-Golay)')
+    notes = list(recording.notes)
+    changes = {}
+    velocity = recording.velocity
+    if velocity is None:
+        velocity = _frozen(derivative(recording.time, recording.position, half_window, degree))
+        changes['velocity'] = velocity
+        notes.append(f'velocity derived from position {method}')
+    if recording.acceleration is None:
+        source = 'derived velocity' if 'velocity' in changes else 'recorded velocity'
+        changes['acceleration'] = _frozen(derivative(recording.time, velocity, half_window,
+                                                     degree))
+        notes.append(f'acceleration derived from {source} {method}')
+    return replace(recording, notes=tuple(notes), **changes)
+
+
+# --- Writers --------------------------------------------------------------------------------
+
+def _write_error(path: str, error: OSError) -> ConfigError:
+    reason = error.strerror or _one_line(error)
+    return ConfigError(f'{os.path.abspath(path)}: cannot write: {reason}')
+
+
+def _temporary_sibling(path: str) -> str:
+    directory, base = os.path.split(os.path.abspath(path))
+    return os.path.join(directory, f'.{base}.{uuid.uuid4().hex[:12]}.tmp')
+
+
+def write_csv(path, time, columns: Dict[str, np.ndarray], header_comments=()) -> None:
+    """
+    Write a CSV file atomically: a ``time`` column, then ``columns`` in their order.
+
+    Values are written in full precision (Python's shortest round-trip form), so
+    :func:`read_recording` reads back the same float64 values bit for bit.
+
+    :param path: the file to create or replace.
+    :param time: sample times [s], shape (samples,).
+    :param columns: column name -> values, each of shape (samples,) (name them
+        ``position.<joint>``, ``effort.<joint>``, ... to make the file a recording).
+    :param header_comments: lines written before the header row, each after ``# ``.
+    :raises ConfigError: naming the full path and the reason if the file cannot be written.
+    :raises ValueError: for a column of the wrong shape or a name with a comma or newline.
+    """
+    time = np.asarray(time, dtype=np.float64)
+    names = ['time', *columns]
+    for column in names:
+        if re.search(r'[,\r\n]', column) or column != column.strip():
+            raise ValueError(f'column name {column!r}: no commas, newlines or outer spaces')
+    table = np.empty((len(time), len(names)))
+    table[:, 0] = time
+    for place, (column, values) in enumerate(columns.items(), start=1):
+        values = np.asarray(values, dtype=np.float64)
+        if values.shape != time.shape:
+            raise ValueError(f'column {column}: shape {values.shape}, expected {time.shape}')
+        table[:, place] = values
+    comments = ''.join(f'# {line}'.rstrip() + '\n' for text in header_comments
+                       for line in str(text).splitlines() or [''])
+    row_format = ','.join(['%r'] * len(names)) + '\n'
+
+    def write(stream):
+        stream.write((comments + ','.join(names) + '\n').encode('utf-8'))
+        rows = max(1, (1 << 18) // len(names))
+        for first in range(0, len(table), rows):
+            block = table[first:first + rows]
+            stream.write(((row_format * len(block)) % tuple(block.ravel().tolist()))
+                         .encode('ascii'))
+
+    _write_atomically(os.fspath(path), write)
+
+
+def _write_atomically(path: str, write) -> None:
+    temporary = _temporary_sibling(path)
+    try:
+        descriptor = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as error:
+        raise _write_error(path, error) from error
+    try:
+        with open(descriptor, 'wb') as stream:
+            write(stream)
+        os.replace(temporary, path)
+    except OSError as error:
+        _remove_quietly(temporary)
+        raise _write_error(path, error) from error
+    except BaseException:
+        _remove_quietly(temporary)
+        raise
+
+
+def _remove_quietly(path: str) -> None:
+    try:
+        if os.path.isdir(path) and not os.path.islink(path):
+            shutil.rmtree(path)
+        else:
+            os.remove(path)
+    except FileNotFoundError:
+        pass
+
+
+def write_joint_state_bag(path, stamps_ns, joint_names: Sequence[str], position,
+                          velocity=None, effort=None, topic: str = '/joint_torques',
+                          storage: str = 'mcap') -> None:
+    """
+    Write ``sensor_msgs/msg/JointState`` messages to a new ROS 2 bag directory, atomically.
+
+    Message ``i`` carries header stamp ``stamps_ns[i]`` (also its bag receive time), so the bag
+    plays in step with the recording it was computed from (rviz, PlotJuggler). The bag is
+    written into a temporary sibling directory and renamed when complete; an existing ``path``
+    is not replaced (a directory is too much to delete by mistake).
+
+    :param path: the bag directory to create.
+    :param stamps_ns: header stamps [ns], int, shape (samples,).
+    :param joint_names: the names for every message.
+    :param position: [rad | m], shape (samples, dof).
+    :param velocity: [rad/s | m/s], shape (samples, dof), or None.
+    :param effort: [N m | N], shape (samples, dof), or None.
+    :param topic: the topic to write.
+    :param storage: ``'mcap'`` (the Jazzy default) or ``'sqlite3'``.
+    :raises ConfigError: if rosbags is missing, ``path`` exists or cannot be written.
+    :raises ValueError: for arrays of the wrong shape or an unknown storage.
+    """
+    name = os.fspath(path)
+    if storage not in BAG_STORAGES:
+        raise ValueError(f'storage must be one of {", ".join(BAG_STORAGES)}, got {storage!r}')
+    stamps = np.asarray(stamps_ns)
+    if stamps.ndim != 1 or not np.issubdtype(stamps.dtype, np.integer):
+        raise ValueError(f'stamps_ns must be a 1-D integer array, got {stamps.dtype} '
+                         f'{stamps.shape}')
+    joint_names = [str(joint) for joint in joint_names]
+    shape = (len(stamps), len(joint_names))
+    arrays = []
+    for label, values in (('position', position), ('velocity', velocity), ('effort', effort)):
+        if values is None and label != 'position':
+            arrays.append(None)
+            continue
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        if values.shape != shape:
+            raise ValueError(f'{label}: shape {values.shape}, expected {shape}')
+        arrays.append(values)
+    highlevel, rosbag2, serde, typesys = _import_rosbags()
+    if os.path.lexists(name):
+        raise ConfigError(f'{os.path.abspath(name)}: exists already; choose a new bag name')
+    directory, base = os.path.split(os.path.abspath(name))
+    try:
+        scratch = tempfile.mkdtemp(prefix=f'.{base}.', suffix='.tmp', dir=directory)
+    except OSError as error:
+        raise _write_error(name, error) from error
+    try:
+        bag = os.path.join(scratch, base)
+        _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storage)
+        os.rename(bag, name)
+    except OSError as error:
+        raise _write_error(name, error) from error
+    except rosbag2.WriterError as error:
+        raise ConfigError(f'{os.path.abspath(name)}: cannot write the bag: '
+                          f'{_one_line(error)}') from error
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storage):
+    typestore = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
+    types = typestore.types
+    joint_state = types[JOINT_STATE_TYPE]
+    header = types['std_msgs/msg/Header']
+    time_type = types['builtin_interfaces/msg/Time']
+    empty = np.empty(0)
+    plugin = {'mcap': rosbag2.StoragePlugin.MCAP, 'sqlite3': rosbag2.StoragePlugin.SQLITE3}
+    with rosbag2.Writer(bag, version=9, storage_plugin=plugin[storage]) as writer:
+        connection = writer.add_connection(topic, JOINT_STATE_TYPE, typestore=typestore)
+        serialize = typestore.serialize_cdr
+        position, velocity, effort = (empty if values is None else values for values in arrays)
+        for number, stamp in enumerate(stamps.tolist()):
+            seconds, nanoseconds = divmod(stamp, 1_000_000_000)
+            message = joint_state(
+                header=header(stamp=time_type(sec=seconds, nanosec=nanoseconds), frame_id=''),
+                name=joint_names,
+                position=position[number],
+                velocity=velocity[number] if velocity.size else empty,
+                effort=effort[number] if effort.size else empty)
+            writer.write(connection, stamp, serialize(message, JOINT_STATE_TYPE))
