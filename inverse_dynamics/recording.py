@@ -40,6 +40,7 @@ least squares procedures", Analytical Chemistry 36(8), 1964.
 from dataclasses import dataclass, replace
 import io
 import math
+from operator import attrgetter
 import os
 from pathlib import Path
 import re
@@ -67,7 +68,7 @@ ROSBAGS_HINT = ('reading and writing ROS 2 bags needs the Python package rosbags
 # 0.71/h for a central difference).
 DEFAULT_HALF_WINDOW = 4
 DEFAULT_DEGREE = 3
-_CHUNK = 1 << 15  # samples per block of the differentiator: bounds its memory to a few MB
+_CHUNK = 1 << 13  # samples per block of the differentiator: its arrays stay in cache
 
 
 def _frozen(array) -> np.ndarray:
@@ -383,78 +384,91 @@ def _read_joint_states(name, reader, joint_names, topic) -> Recording:
         raise ConfigError(f'{name}: topic {topic} has type {info.msgtype}, expected '
                           f'{JOINT_STATE_TYPE}')
     deserialize = reader.typestore.deserialize_cdr
+    # The loop only deserializes and keeps references: checks and conversion run afterwards
+    # over whole arrays, and the joint layout is looked up only when the names change.
     layouts = {}
-    groups = {}  # layout -> message numbers, in order
-    positions, velocities, efforts = [], [], []
-    header_stamps, receive_stamps, kept = [], [], []
-    with_velocity = with_effort = True
+    runs = []  # (first kept message, layout) whenever the layout changes
+    numbers, stamps, received_stamps, positions, velocities, efforts = ([] for _ in range(6))
+    names = layout = None
     skipped = 0
     for number, (connection, received, raw) in enumerate(
             reader.messages(connections=info.connections)):
         message = deserialize(raw, connection.msgtype)
-        names = tuple(message.name)
-        layout = layouts.get(names)
-        if layout is None:
-            layout = layouts[names] = _Layout(names, joint_names)
-        stamp = message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+        if message.name != names:
+            names = message.name
+            key = tuple(names)
+            layout = layouts.get(key) or layouts.setdefault(key, _Layout(key, joint_names))
+            if layout.problem is not None:
+                raise _message_error(name, topic, number, message.header.stamp, layout.problem)
+            if not layout.skip and (not runs or runs[-1][1] is not layout):
+                runs.append((len(numbers), layout))
         if layout.skip:
             skipped += 1
             continue
-        position, velocity, effort = message.position, message.velocity, message.effort
-        problem = layout.problem
-        if problem is None and len(position) != layout.width:
-            problem = f'has {len(position)} positions for {layout.width} names'
-        elif problem is None and len(velocity) not in (0, layout.width):
-            problem = f'has {len(velocity)} velocities for {layout.width} names'
-        elif problem is None and len(effort) not in (0, layout.width):
-            problem = f'has {len(effort)} efforts for {layout.width} names'
-        if problem is not None:
-            raise ConfigError(f'{name}: {topic} message {number} (stamp {_format_stamp(stamp)})'
-                              f': {problem}')
-        groups.setdefault(layout, []).append(len(kept))
-        kept.append(number)
-        header_stamps.append(stamp)
-        receive_stamps.append(received)
-        positions.append(position)
-        with_velocity = with_velocity and len(velocity) > 0
-        with_effort = with_effort and len(effort) > 0
-        velocities.append(velocity)
-        efforts.append(effort)
-    if not kept:
+        numbers.append(number)
+        stamps.append(message.header.stamp)
+        received_stamps.append(received)
+        positions.append(message.position)
+        velocities.append(message.velocity)
+        efforts.append(message.effort)
+    samples = len(numbers)
+    if not samples:
         detail = (f'; {skipped} name none of the model joints ({", ".join(joint_names)})'
                   if skipped else '')
         raise ConfigError(f'{name}: no {JOINT_STATE_TYPE} messages with the model joints on '
                           f'{topic}{detail}')
+    widths = np.empty(samples, dtype=np.int64)
+    rows_of = {}
+    for place, (first, run_layout) in enumerate(runs):
+        stop = runs[place + 1][0] if place + 1 < len(runs) else samples
+        widths[first:stop] = run_layout.width
+        rows_of.setdefault(run_layout, []).append(np.arange(first, stop))
+    lengths = {kind: np.fromiter(map(len, rows), np.int64, samples)
+               for kind, rows in (('position', positions), ('velocity', velocities),
+                                  ('effort', efforts))}
+    for kind, count in lengths.items():
+        allowed = (count == widths) | ((count == 0) & (kind != 'position'))
+        if not allowed.all():
+            row = int(np.argmin(allowed))
+            raise _message_error(name, topic, numbers[row], stamps[row],
+                                 f'has {count[row]} {kind} values for {widths[row]} names')
+    seconds = np.fromiter(map(attrgetter('sec'), stamps), np.int64, samples)
+    nanoseconds = np.fromiter(map(attrgetter('nanosec'), stamps), np.int64, samples)
+    stamps = seconds * 1_000_000_000 + nanoseconds
     notes = []
     if skipped:
         notes.append(f'{skipped} {topic} messages without any model joint skipped')
-    stamps = np.array(header_stamps, dtype=np.int64)
     if not stamps.any():
-        stamps = np.array(receive_stamps, dtype=np.int64)
+        stamps = np.array(received_stamps, dtype=np.int64)
         notes.append('header stamps are all zero: time is the bag receive time')
-    arrays = {'position': _gather(positions, groups, len(kept), len(joint_names))}
-    if with_velocity:
-        arrays['velocity'] = _gather(velocities, groups, len(kept), len(joint_names))
-    if with_effort:
-        arrays['effort'] = _gather(efforts, groups, len(kept), len(joint_names))
-    if len(kept) < 2:
+    arrays = {'position': _gather(positions, rows_of, samples, len(joint_names))}
+    if lengths['velocity'].all():
+        arrays['velocity'] = _gather(velocities, rows_of, samples, len(joint_names))
+    if lengths['effort'].all():
+        arrays['effort'] = _gather(efforts, rows_of, samples, len(joint_names))
+    if samples < 2:
         raise ConfigError(f'{name}: 1 {topic} message with the model joints; a recording needs '
                           'at least 2')
-    kept = np.array(kept)
     _check_increasing(name, stamps, lambda row: (
-        f'message {kept[row]} (stamp {_format_stamp(stamps[row])})'))
+        f'message {numbers[row]} (stamp {_format_stamp(stamps[row])})'))
     time = (stamps - stamps[0]) * 1e-9
     return _recording(time, arrays, joint_names, name, stamps, notes)
 
 
-def _gather(rows, groups, samples: int, dof: int) -> np.ndarray:
+def _message_error(name, topic, number, stamp, problem) -> ConfigError:
+    return ConfigError(f'{name}: {topic} message {number} (stamp '
+                       f'{_format_stamp(stamp.sec * 1_000_000_000 + stamp.nanosec)}): {problem}')
+
+
+def _gather(rows, rows_of, samples: int, dof: int) -> np.ndarray:
     """Stack per-message arrays, picking the model's joints by each layout's columns."""
     out = np.empty((samples, dof))
-    for layout, numbers in groups.items():
-        if len(numbers) == samples:
+    for layout, runs in rows_of.items():
+        if len(runs) == 1 and len(runs[0]) == samples:
             out[:] = np.array(rows)[:, layout.columns]
-        else:
-            out[numbers] = np.array([rows[number] for number in numbers])[:, layout.columns]
+            continue
+        numbers = np.concatenate(runs)
+        out[numbers] = np.array([rows[number] for number in numbers])[:, layout.columns]
     return out
 
 
@@ -467,26 +481,50 @@ def _format_stamp(stamp_ns: int) -> str:
 
 def _derivative_weights(time: np.ndarray, half_window: int, degree: int):
     """
-    Yield (rows, columns, weights) blocks of the differentiator: d[rows] = sum weights y[columns].
+    Yield blocks (first, weights, offsets) of the differentiator for rows first, first + 1, ...
 
-    ``columns`` and ``weights`` have shape (len(rows), 2 half_window + 1).
+    Row i's derivative is sum_k weights[k, i - first] y[start_i + k] with start_i =
+    clip(i - half_window, 0, samples - width); offsets[k, i - first] = t[start_i + k] - t_i [s].
+    Window position k runs along the first axis, so that every sum over it adds whole rows.
     """
     samples = len(time)
     width = 2 * half_window + 1
-    powers = np.arange(degree + 1)
-    unit = np.zeros((degree + 1, 1))
-    unit[1] = 1.0  # picks the linear coefficient: the slope at the centre
     for first in range(0, samples, _CHUNK):
         rows = np.arange(first, min(first + _CHUNK, samples))
         starts = np.clip(rows - half_window, 0, samples - width)
-        columns = starts[:, None] + np.arange(width)
-        offsets = time[columns] - time[rows, None]
-        scale = np.abs(offsets).max(axis=1)
-        vandermonde = (offsets / scale[:, None])[:, :, None] ** powers
-        gram = vandermonde.transpose(0, 2, 1) @ vandermonde
-        solution = np.linalg.solve(gram, np.broadcast_to(unit, (len(rows), degree + 1, 1)))
-        weights = (vandermonde @ solution)[:, :, 0] / scale[:, None]
-        yield rows, columns, weights, offsets
+        offsets = time[np.arange(width)[:, None] + starts] - time[rows]
+        scale = np.maximum(-offsets[0], offsets[-1])  # stamps increase: the ends are farthest
+        scaled = offsets / scale  # in [-1, 1]: keeps the normal equations well conditioned
+        powers = [np.ones_like(scaled)]
+        for _ in range(2 * degree):
+            powers.append(powers[-1] * scaled)
+        sums = [power.sum(axis=0) for power in powers]
+        # Normal equations G c = V^T y with the Hankel matrix G[a][b] = sum_k s_k^(a+b); the
+        # slope at the centre is c[1] = x . V^T y with G x = e_1.
+        solution = _solve_hankel(sums, degree + 1)
+        weights = sum(solution[power] * powers[power] for power in range(degree + 1))
+        yield first, weights / scale, offsets
+
+
+def _solve_hankel(sums, size: int):
+    """Solve G x = e_1 for a batch of SPD Hankel matrices G[a][b] = sums[a + b] (Cholesky)."""
+    lower = [[None] * size for _ in range(size)]
+    for column in range(size):
+        diagonal = sums[2 * column] - sum(lower[column][k] ** 2 for k in range(column))
+        lower[column][column] = np.sqrt(diagonal)
+        for row in range(column + 1, size):
+            lower[row][column] = (sums[row + column] - sum(
+                lower[row][k] * lower[column][k] for k in range(column))) / lower[column][column]
+    forward = []
+    for row in range(size):
+        right = 1.0 if row == 1 else 0.0
+        forward.append((right - sum(lower[row][k] * forward[k] for k in range(row)))
+                       / lower[row][row])
+    solution = [None] * size
+    for row in reversed(range(size)):
+        solution[row] = (forward[row] - sum(lower[k][row] * solution[k]
+                                            for k in range(row + 1, size))) / lower[row][row]
+    return solution
 
 
 def _check_derivative_arguments(time, samples, half_window, degree):
@@ -532,12 +570,21 @@ def derivative(time, values, half_window: int = DEFAULT_HALF_WINDOW,
     _check_derivative_arguments(time, values.shape[0] if values.ndim else 0, half_window,
                                 degree)
     flat = values.reshape(len(values), -1)
+    samples = len(flat)
+    width = 2 * half_window + 1
     out = np.empty_like(flat)
-    for rows, columns, weights, _ in _derivative_weights(time, half_window, degree):
-        block = out[rows[0]:rows[-1] + 1]
-        block[:] = weights[:, :1] * flat[columns[:, 0]]
-        for place in range(1, columns.shape[1]):
-            block += weights[:, place:place + 1] * flat[columns[:, place]]
+    for first, weights, _ in _derivative_weights(time, half_window, degree):
+        stop = first + weights.shape[1]
+        block = out[first:stop]
+        if first >= half_window and stop <= samples - half_window:
+            # Interior block: every window is the block shifted, so plain slices do.
+            start = first - half_window
+            block[:] = weights[0][:, None] * flat[start:stop - half_window]
+            for place in range(1, width):
+                block += weights[place][:, None] * flat[start + place:stop - half_window + place]
+        else:
+            starts = np.clip(np.arange(first, stop) - half_window, 0, samples - width)
+            block[:] = np.einsum('kr,krn->rn', weights, flat[np.arange(width)[:, None] + starts])
     return out.reshape(values.shape)
 
 
@@ -556,8 +603,9 @@ def derivative_error_bound(time, bound: float, half_window: int = DEFAULT_HALF_W
     time = np.asarray(time, dtype=np.float64)
     _check_derivative_arguments(time, len(time), half_window, degree)
     out = np.empty(len(time))
-    for rows, _, weights, offsets in _derivative_weights(time, half_window, degree):
-        out[rows] = (np.abs(weights) * np.abs(offsets) ** (degree + 1)).sum(axis=1)
+    for first, weights, offsets in _derivative_weights(time, half_window, degree):
+        out[first:first + weights.shape[1]] = (np.abs(weights)
+                                               * np.abs(offsets) ** (degree + 1)).sum(axis=0)
     return out * (bound / math.factorial(degree + 1))
 
 
