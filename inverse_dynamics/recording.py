@@ -232,12 +232,12 @@ def _read_csv(name: str, joint_names: Tuple[str, ...]) -> Recording:
         row, place = np.argwhere(~finite)[0]
         line = _csv_line_numbers(body, header_line)[row]
         raise ConfigError(f'{name}: line {line}, column {columns[usecols[place]]}: must be '
-                          f'finite, got {table[row, place]!r}')
+                          f'finite, got {float(table[row, place])!r}')
     if rows < 2:
         raise ConfigError(f'{name}: {rows} sample{"" if rows == 1 else "s"}; a recording needs '
                           'at least 2')
     _check_increasing(name, time, lambda row: (
-        f'line {_csv_line_numbers(body, header_line)[row]} (time {time[row]!r})'))
+        f'line {_csv_line_numbers(body, header_line)[row]} (time {float(time[row])!r})'))
     return _recording(time, arrays, joint_names, name, np.round(time * 1e9))
 
 
@@ -553,10 +553,12 @@ def derivative(time, values, half_window: int = DEFAULT_HALF_WINDOW,
     Exact (to rounding) for polynomials up to ``degree`` on any stamps, and on a uniform grid
     for ``degree + 1`` at the centre of the window. For a smooth signal with
     ``|d^(p+1) y / dt^(p+1)| <= M`` (p = ``degree``), the error at sample i is at most
-    ``M / (p+1)! sum_j |w_ij| |t_j - t_i|^(p+1)`` (w: the fit's weights); on a uniform grid of
-    step h with the defaults (p = 3, 9 samples) that is 1.43 M h^3 inside and 82 M h^3 at the
-    ends (for a quartic-exact centre the interior error is in fact O(h^4)). White noise of
-    standard deviation s becomes 0.34 s / h inside (a central difference: 0.71 s / h).
+    ``M / (p+1)! sum_j |w_ij| |t_j - t_i|^(p+1)`` (w: the fit's weights; see
+    :func:`derivative_error_bound`). On a uniform grid of step h with the defaults (p = 3,
+    9 samples) that is 2.58 M h^3 inside and 87 M h^3 at the first and last sample (inside,
+    where the fit is quartic-exact, the error is in fact O(h^4)). White noise of standard
+    deviation s becomes 0.34 s / h inside and 1.07 s / h at the ends (a central difference:
+    0.71 s / h).
 
     :param time: sample times [s], shape (samples,), strictly increasing.
     :param values: shape (samples,) or (samples, n), in any unit u.
