@@ -38,6 +38,8 @@ least squares procedures", Analytical Chemistry 36(8), 1964.
 """
 
 from dataclasses import dataclass, replace
+from fractions import Fraction
+from functools import lru_cache
 import io
 import math
 from operator import attrgetter
@@ -52,6 +54,7 @@ import uuid
 import warnings
 
 from inverse_dynamics import ConfigError
+from numba import njit
 import numpy as np
 
 KINDS = ('position', 'velocity', 'acceleration', 'effort')
@@ -208,37 +211,252 @@ def _read_csv(name: str, joint_names: Tuple[str, ...]) -> Recording:
                 f'{", ".join(f"{kind}.{joint}" for joint in missing)} (give all or none)')
         if present:
             wanted[kind] = [index[f'{kind}.{joint}'] for joint in joint_names]
-    used = sorted({number for numbers in wanted.values() for number in numbers})
-    # The last column is read as well, so that loadtxt rejects rows shorter than the header;
-    # the comma count below catches longer ones.
-    usecols = sorted(set(used) | {len(columns) - 1})
+    # The table holds the wanted columns grouped by kind, in model joint order, so that each
+    # kind is a slice of it.
+    order = [number for numbers in wanted.values() for number in numbers]
     body = content[body_start:]
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore', UserWarning)  # 'input contained no data'
-            table = np.loadtxt(io.BytesIO(body), delimiter=',', comments=None, usecols=usecols,
-                               dtype=np.float64, ndmin=2, encoding='utf-8')
-    except ValueError as error:
-        raise _csv_parse_error(name, body, header_line, columns, error) from None
+    table = _parse_simple_csv(body, len(columns), order)
+    if table is None:
+        # Anything the fast parser does not take (nan, spaces, a bad row): numpy decides, and
+        # the error messages come from its findings. It reads the last column as well, so
+        # that it rejects rows shorter than the header; the comma count catches longer ones.
+        usecols = sorted(set(order) | {len(columns) - 1})
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter('ignore', UserWarning)  # 'input contained no data'
+                table = np.loadtxt(io.BytesIO(body), delimiter=',', comments=None,
+                                   usecols=usecols, dtype=np.float64, ndmin=2, encoding='utf-8')
+        except ValueError as error:
+            raise _csv_parse_error(name, body, header_line, columns, error) from None
+        if body.count(b',') != table.shape[0] * (len(columns) - 1):
+            raise _csv_width_error(name, body, header_line, columns)
+        table = table[:, [usecols.index(number) for number in order]]
     rows = table.shape[0]
-    if body.count(b',') != rows * (len(columns) - 1):
-        raise _csv_width_error(name, body, header_line, columns)
-    place_of = {number: place for place, number in enumerate(usecols)}
-    arrays = {kind: table[:, [place_of[number] for number in numbers]]
-              for kind, numbers in wanted.items()}
-    time = arrays.pop('time')[:, 0]
     finite = np.isfinite(table)
     if not finite.all():
         row, place = np.argwhere(~finite)[0]
         line = _csv_line_numbers(body, header_line)[row]
-        raise ConfigError(f'{name}: line {line}, column {columns[usecols[place]]}: must be '
+        raise ConfigError(f'{name}: line {line}, column {columns[order[place]]}: must be '
                           f'finite, got {float(table[row, place])!r}')
     if rows < 2:
         raise ConfigError(f'{name}: {rows} sample{"" if rows == 1 else "s"}; a recording needs '
                           'at least 2')
+    arrays = {}
+    first = 0
+    for kind, numbers in wanted.items():
+        arrays[kind] = table[:, first:first + len(numbers)]
+        first += len(numbers)
+    time = np.ascontiguousarray(arrays.pop('time')[:, 0])
     _check_increasing(name, time, lambda row: (
         f'line {_csv_line_numbers(body, header_line)[row]} (time {float(time[row])!r})'))
     return _recording(time, arrays, joint_names, name, np.round(time * 1e9))
+
+
+# Fast path of the CSV reader. np.loadtxt converts numbers with CPython's correctly rounded
+# strtod, whose exact big-number path for 16-17 significant digits (full-precision exports)
+# takes most of its time. This parser reads plain decimal numbers (sign, digits, point,
+# exponent) and rounds them correctly without big numbers: Clinger's exact fast path, else
+# the product w 10^q in double-double arithmetic (error below 2^-100), whose rounding is
+# certain unless it lies within 2^-95 of a midpoint between two doubles; such rare fields, and
+# numbers with more than 18 digits or beyond 1e+-250, are converted by Python's float(). Any
+# other token or a row of the wrong length sends the whole file to np.loadtxt.
+
+_DIGITS = 18  # significant digits kept exactly (< 2^63 for the integer arithmetic)
+_POWER_RANGE = 300  # 10^q tabulated for |q| <= this
+_EXPONENT_LIMIT = 250  # |decimal exponent| of the double-double path: no subnormal parts
+_HARD_FIELDS = 4096  # fields for Python's float() before the file goes to np.loadtxt
+
+
+@lru_cache(maxsize=1)
+def _powers_of_ten():
+    """Return 10^q, q = -300..300, as double-double (hi, lo) arrays, exact to 2^-106."""
+    high = np.empty(2 * _POWER_RANGE + 1)
+    low = np.empty(2 * _POWER_RANGE + 1)
+    for place, exponent in enumerate(range(-_POWER_RANGE, _POWER_RANGE + 1)):
+        exact = Fraction(10) ** exponent
+        high[place] = float(exact)
+        low[place] = float(exact - Fraction(high[place]))
+    return high, low
+
+
+@njit(inline='always')
+def _two_product(a, b):
+    """Return (p, e) with p = fl(a b) and p + e = a b exactly (Dekker, no FMA needed)."""
+    product = a * b
+    split = 134217729.0 * a
+    a_high = split - (split - a)
+    a_low = a - a_high
+    split = 134217729.0 * b
+    b_high = split - (split - b)
+    b_low = b - b_high
+    error = ((a_high * b_high - product) + a_high * b_low + a_low * b_high) + a_low * b_low
+    return product, error
+
+
+@njit(inline='always')
+def _decimal_to_double(mantissa, exponent, digits, power_high, power_low):
+    """Return (mantissa 10^exponent correctly rounded, True), or (0, False) if unsure."""
+    if mantissa == 0:
+        return 0.0, True
+    if mantissa <= 9007199254740992 and -22 <= exponent <= 22:
+        # Clinger: both operands exact, one rounding.
+        if exponent >= 0:
+            return float(mantissa) * power_high[_POWER_RANGE + exponent], True
+        return float(mantissa) / power_high[_POWER_RANGE - exponent], True
+    leading = exponent + digits - 1
+    if leading < -_EXPONENT_LIMIT or leading > _EXPONENT_LIMIT:
+        return 0.0, False
+    high = float(mantissa)
+    low = float(mantissa - np.int64(high))
+    ten_high = power_high[_POWER_RANGE + exponent]
+    ten_low = power_low[_POWER_RANGE + exponent]
+    product, error = _two_product(high, ten_high)
+    tail = error + (high * ten_low + low * ten_high)
+    value = product + tail
+    rest = tail - (value - product)
+    if rest == 0.0:
+        return value, True
+    if rest > 0.0:
+        gap = np.nextafter(value, np.inf) - value
+    else:
+        gap = value - np.nextafter(value, -np.inf)
+    if abs(abs(rest) - 0.5 * gap) <= value * 2.0 ** -95:
+        return 0.0, False
+    return value, True
+
+
+@njit(inline='always')
+def _parse_field(data, index, power_high, power_low):
+    """Return (value, status, end) of the number at data[index:]: status 0 done, 1 for float()."""
+    size = len(data)
+    negative = False
+    if index < size and (data[index] == 45 or data[index] == 43):  # '-', '+'
+        negative = data[index] == 45
+        index += 1
+    mantissa = np.int64(0)
+    digits = 0
+    exponent = 0
+    seen = False
+    inexact = False
+    while index < size and 48 <= data[index] <= 57:
+        digit = data[index] - 48
+        seen = True
+        if digits < _DIGITS:
+            if mantissa > 0 or digit > 0:
+                mantissa = mantissa * 10 + digit
+                digits += 1
+        else:
+            exponent += 1
+            inexact = inexact or digit > 0
+        index += 1
+    if index < size and data[index] == 46:  # '.'
+        index += 1
+        while index < size and 48 <= data[index] <= 57:
+            digit = data[index] - 48
+            seen = True
+            if digits < _DIGITS:
+                if mantissa > 0 or digit > 0:
+                    mantissa = mantissa * 10 + digit
+                    digits += 1
+                exponent -= 1
+            else:
+                inexact = inexact or digit > 0
+            index += 1
+    if not seen:
+        return 0.0, 2, index
+    if index < size and (data[index] == 101 or data[index] == 69):  # 'e', 'E'
+        index += 1
+        sign = 1
+        if index < size and (data[index] == 45 or data[index] == 43):
+            sign = -1 if data[index] == 45 else 1
+            index += 1
+        if index == size or not 48 <= data[index] <= 57:
+            return 0.0, 2, index
+        power = 0
+        while index < size and 48 <= data[index] <= 57:
+            power = min(power * 10 + (data[index] - 48), 100000)
+            index += 1
+        exponent += sign * power
+    if inexact:
+        return 0.0, 1, index
+    value, certain = _decimal_to_double(mantissa, exponent, digits, power_high, power_low)
+    if not certain:
+        return 0.0, 1, index
+    return -value if negative else value, 0, index
+
+
+@njit(cache=True)
+def _parse_rows(data, columns, places, table, hard, power_high, power_low):
+    """
+    Parse the rows of ``data`` into ``table``; return (rows, hard fields), or (-1, 0) to give up.
+
+    ``places[c]`` is column c's place in ``table`` or -1 (not read); ``hard`` collects (row,
+    place, start, end) of the fields left to Python's float().
+    """
+    size = len(data)
+    index = 0
+    row = 0
+    hard_count = 0
+    while index < size:
+        if data[index] == 10:  # an empty line holds no row, as for np.loadtxt
+            index += 1
+            continue
+        if data[index] == 13 and index + 1 < size and data[index + 1] == 10:
+            index += 2
+            continue
+        column = 0
+        while True:
+            if column >= columns:
+                return -1, 0
+            place = places[column]
+            start = index
+            if place >= 0:
+                value, status, index = _parse_field(data, index, power_high, power_low)
+                if status == 2:
+                    return -1, 0
+                if status == 1:
+                    if hard_count == len(hard):
+                        return -1, 0
+                    hard[hard_count, 0] = row
+                    hard[hard_count, 1] = place
+                    hard[hard_count, 2] = start
+                    hard[hard_count, 3] = index
+                    hard_count += 1
+                table[row, place] = value
+            else:
+                while index < size and data[index] != 44 and data[index] != 10:
+                    index += 1
+            column += 1
+            # A field ends at a comma, at the end of the line (LF or CR LF) or of the data.
+            if index < size and data[index] == 13:
+                index += 1
+                if index < size and data[index] != 10:
+                    return -1, 0
+            if index >= size or data[index] == 10:
+                break
+            if data[index] != 44:
+                return -1, 0
+            index += 1
+        if column != columns:
+            return -1, 0
+        row += 1
+        index += 1
+    return row, hard_count
+
+
+def _parse_simple_csv(body: bytes, columns: int, order) -> Optional[np.ndarray]:
+    """Return the columns ``order`` of a plain numeric CSV body, or None for np.loadtxt."""
+    places = np.full(columns, -1, dtype=np.int64)
+    places[order] = np.arange(len(order))
+    table = np.empty((body.count(b'\n') + 1, len(order)))
+    hard = np.empty((_HARD_FIELDS, 4), dtype=np.int64)
+    rows, hard_count = _parse_rows(np.frombuffer(body, dtype=np.uint8), columns, places, table,
+                                   hard, *_powers_of_ten())
+    if rows < 0:
+        return None
+    for row, place, start, end in hard[:hard_count].tolist():
+        table[row, place] = float(body[start:end])
+    return table[:rows]
 
 
 def _csv_header(name: str, content: bytes):

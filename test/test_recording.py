@@ -240,6 +240,76 @@ def test_write_csv_is_exact_for_awkward_values(tmp_path):
     assert recording.position.tobytes() == np.column_stack(list(columns.values())).tobytes()
 
 
+def _random_decimals(rng, count, max_digits, max_exponent):
+    """Return decimal strings of 1..max_digits digits, random point, sign and exponent."""
+    strings = []
+    for _ in range(count):
+        digits = ''.join(rng.choice(list('0123456789'), int(rng.integers(1, max_digits + 1))))
+        point = int(rng.integers(0, len(digits) + 1))
+        text = f'{digits[:point]}.{digits[point:]}' if rng.random() < 0.7 else digits
+        text = text if text != '.' else '0'
+        if rng.random() < 0.8:
+            text += f'{rng.choice(["e", "E"])}{int(rng.integers(-max_exponent, max_exponent))}'
+        strings.append(str(rng.choice(['', '-', '+'])) + text)
+    return strings
+
+
+def _near_midpoints(values):
+    """Return decimals within 1e-30 (relative) of the midpoints between doubles and their next."""
+    from decimal import Context, Decimal
+    exact = Context(prec=1000)  # a double's midpoint has at most 770 significant digits
+    texts = []
+    for value in values:
+        midpoint = exact.divide(exact.add(Decimal(value), Decimal(np.nextafter(value, np.inf))), 2)
+        texts += [f'{midpoint:.30e}', f'{midpoint:.17e}']
+    return texts
+
+
+def _read_column(path, texts):
+    path.write_text('time,position.q\n' + ''.join(f'{row},{text}\n'
+                                                  for row, text in enumerate(texts)))
+    return read_recording(path, ['q']).position[:, 0]
+
+
+def test_csv_numbers_are_correctly_rounded_in_every_form(tmp_path, monkeypatch):
+    # Plain numbers never need np.loadtxt: the fast parser rounds them as float() does.
+    def refuse(*args, **kwargs):
+        raise AssertionError('np.loadtxt called for a plain numeric file')
+    monkeypatch.setattr(np, 'loadtxt', refuse)
+    rng = np.random.default_rng(11)
+    values = rng.standard_normal(20000) * 10.0 ** rng.integers(-30, 30, 20000)
+    forms = {
+        'repr': [repr(value) for value in values.tolist()],
+        '%.17g': [f'{value:.17g}' for value in values.tolist()],
+        '%.16e': [f'{value:.16e}' for value in values.tolist()],
+        '%.6f': [f'{value:.6f}' for value in (values / 10.0 ** rng.integers(-3, 25, 20000))],
+        '1-18 digits': _random_decimals(rng, 20000, 18, 285),
+        '1-30 digits': _random_decimals(rng, 3000, 30, 270),
+        'midpoints': _near_midpoints(values[:2000].tolist()),
+        'edges': ['9007199254740993', '1e22', '1e23', '5e-324', '2.2250738585072011e-308',
+                  '1.7976931348623157e308', '-0', '0.0e10', '.5', '5.', '-00001.50', '1E+05',
+                  '123456789012345678901234567890', '0.000000000000000000000000000001'],
+    }
+    for form, texts in forms.items():
+        expected = np.array([float(text) for text in texts])
+        read = _read_column(tmp_path / 'numbers.csv', texts)
+        assert read.tobytes() == expected.tobytes(), form
+
+
+def test_csv_numbers_numpy_accepts_take_the_slow_path(tmp_path, monkeypatch):
+    calls = []
+    loadtxt = np.loadtxt
+
+    def spy(*args, **kwargs):
+        calls.append(1)
+        return loadtxt(*args, **kwargs)
+    monkeypatch.setattr(np, 'loadtxt', spy)
+    path = tmp_path / 'spaced.csv'
+    path.write_text('time , position.q\n 0 , 1.5 \n1,\t-2.25e1\n')
+    np.testing.assert_array_equal(read_recording(path, ['q']).position[:, 0], [1.5, -22.5])
+    assert calls == [1]
+
+
 # --- The differentiator ---------------------------------------------------------------------
 
 AMPLITUDES = np.array([0.8, 0.3, 0.05])
