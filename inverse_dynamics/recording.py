@@ -907,17 +907,192 @@ def write_csv(path, time, columns: Dict[str, np.ndarray], header_comments=()) ->
         table[:, place] = values
     comments = ''.join(f'# {line}'.rstrip() + '\n' for text in header_comments
                        for line in str(text).splitlines() or [''])
-    row_format = ','.join(['%r'] * len(names)) + '\n'
 
     def write(stream):
         stream.write((comments + ','.join(names) + '\n').encode('utf-8'))
-        rows = max(1, (1 << 18) // len(names))
-        for first in range(0, len(table), rows):
-            block = table[first:first + rows]
-            stream.write(((row_format * len(block)) % tuple(block.ravel().tolist()))
-                         .encode('ascii'))
+        for first in range(0, len(table), _WRITE_ROWS):
+            stream.write(_csv_rows(table[first:first + _WRITE_ROWS]))
 
     _write_atomically(os.fspath(path), write)
+
+
+# Fast path of the CSV writer: Python's repr (shortest round-trip digits) costs some 600 ns
+# per number. This makes the same digits: of the correctly rounded 15-, 16- and 17-digit
+# decimals of x (from x 10^k in double-double arithmetic), the first that lies inside x's
+# rounding interval (so reads back as x), trailing zeros dropped, laid out as repr does. A
+# block with a value it cannot decide (within 1e-9 of a tie or of the interval's edge, |x|
+# beyond 1e+-250) is written by repr instead.
+
+_INT_POWERS = np.array([10 ** power for power in range(19)], dtype=np.int64)
+_DIGIT_PAIRS = np.frombuffer(''.join(f'{pair:02d}' for pair in range(100)).encode(), np.uint8)
+_FIELD_WIDTH = 25  # the longest repr of a float64 ('-2.2250738585072014e-308') and a comma
+_WRITE_ROWS = 1 << 15
+
+
+@njit(inline='always')
+def _shortest_digits(value, power_high, power_low):
+    """Return (digits, count, decimal exponent, certain) of repr's form of ``value`` > 0."""
+    estimate = int(math.floor(math.log10(value)))
+    if estimate < -_EXPONENT_LIMIT or estimate > _EXPONENT_LIMIT:
+        return np.int64(0), 0, 0, False
+    # log10 rounds up just below a power of ten; the tabulated powers settle it.
+    if value < power_high[_POWER_RANGE + estimate]:
+        estimate -= 1
+    elif value >= power_high[_POWER_RANGE + estimate + 1]:
+        estimate += 1
+    # y = value 10^scale in [1e16, 1e17) as top + fraction, 0 <= fraction < 1; past 2^53 only
+    # integer arithmetic is exact.
+    for _ in range(2):
+        scale = 16 - estimate
+        product, error = _two_product(value, power_high[_POWER_RANGE + scale])
+        tail = error + value * power_low[_POWER_RANGE + scale]
+        high = product + tail
+        low = tail - (high - product)
+        whole = math.floor(high)
+        fraction = (high - whole) + low
+        shift = math.floor(fraction)
+        fraction -= shift
+        top = np.int64(whole) + np.int64(shift)
+        if top >= _INT_POWERS[17]:
+            estimate += 1
+        elif top < _INT_POWERS[16]:
+            estimate -= 1
+        else:
+            break
+    else:
+        return np.int64(0), 0, 0, False
+    exact = 0 <= scale <= 22  # 10^scale and so y are exact: a tie is a true tie
+    # Half the spacing of doubles at value, in units of y; below a power of two it halves.
+    mantissa, power = math.frexp(value)
+    above = math.ldexp(power_high[_POWER_RANGE + scale], power - 54)
+    below = 0.5 * above if mantissa == 0.5 else above
+    for count in range(15, 18):
+        divisor = _INT_POWERS[17 - count]
+        base = top // divisor
+        part = ((top % divisor) + fraction) / divisor  # y / divisor = base + part
+        if abs(part - 0.5) < 1e-9 and not (exact and part == 0.5):
+            return np.int64(0), 0, 0, False
+        candidates = (base + 1, 1.0 - part) if part > 0.5 or (
+            part == 0.5 and base % 2 == 1) else (base, -part)
+        for attempt in range(2):
+            digits, offset = candidates
+            limit = (above if offset > 0.0 else below) / divisor
+            if abs(abs(offset) - limit) < 1e-9 * limit:
+                return np.int64(0), 0, 0, False
+            if abs(offset) < limit:
+                # The nearest count-digit decimal reads back as value: the shortest.
+                exponent = estimate
+                if digits == _INT_POWERS[count]:
+                    digits = _INT_POWERS[count - 1]
+                    exponent += 1
+                while digits % 10 == 0:
+                    digits //= 10
+                    count -= 1
+                return digits, count, exponent, True
+            if offset > 0.0:
+                break
+            # Below a power of two the doubles are closer together: the nearest decimal may
+            # fall outside value's rounding interval while the next one up is inside.
+            candidates = (base + 1, 1.0 - part)
+    return np.int64(0), 0, 0, False
+
+
+@njit(inline='always')
+def _put(out, at, text):
+    """Write the bytes ``text`` (a tuple of character codes) at out[at:]; return the end."""
+    for place in range(len(text)):
+        out[at + place] = text[place]
+    return at + len(text)
+
+
+@njit(inline='always')
+def _put_digits(out, at, digits, count):
+    """Write the ``count`` decimal digits of ``digits`` (leading zeros included), two a step."""
+    place = at + count
+    while place - at >= 2:
+        pair = digits % 100
+        digits //= 100
+        place -= 2
+        out[place] = _DIGIT_PAIRS[2 * pair]
+        out[place + 1] = _DIGIT_PAIRS[2 * pair + 1]
+    if place > at:
+        out[at] = 48 + digits % 10
+    return at + count
+
+
+@njit(inline='always')
+def _format_number(value, out, at, power_high, power_low):
+    """Write repr(value) at out[at:]; return the end, or -1 if unsure."""
+    if value != value:
+        return _put(out, at, (110, 97, 110))
+    if value == np.inf:
+        return _put(out, at, (105, 110, 102))
+    if value == -np.inf:
+        return _put(out, at, (45, 105, 110, 102))
+    if value == 0.0:
+        if math.copysign(1.0, value) < 0.0:
+            return _put(out, at, (45, 48, 46, 48))
+        return _put(out, at, (48, 46, 48))
+    if value < 0.0:
+        out[at] = 45
+        at += 1
+        value = -value
+    digits, count, exponent, certain = _shortest_digits(value, power_high, power_low)
+    if not certain:
+        return -1
+    if exponent < -4 or exponent >= 16:
+        lead = digits // _INT_POWERS[count - 1]
+        out[at] = 48 + lead
+        at += 1
+        if count > 1:
+            out[at] = 46
+            at = _put_digits(out, at + 1, digits - lead * _INT_POWERS[count - 1], count - 1)
+        out[at] = 101
+        out[at + 1] = 45 if exponent < 0 else 43
+        magnitude = abs(exponent)
+        return _put_digits(out, at + 2, magnitude, 3 if magnitude >= 100 else 2)
+    if exponent < 0:
+        at = _put(out, at, (48, 46))
+        for _ in range(-exponent - 1):
+            out[at] = 48
+            at += 1
+        return _put_digits(out, at, digits, count)
+    whole = exponent + 1
+    if count <= whole:
+        at = _put_digits(out, at, digits, count)
+        for _ in range(whole - count):
+            out[at] = 48
+            at += 1
+        return _put(out, at, (46, 48))
+    tail = count - whole
+    at = _put_digits(out, at, digits // _INT_POWERS[tail], whole)
+    out[at] = 46
+    return _put_digits(out, at + 1, digits % _INT_POWERS[tail], tail)
+
+
+@njit(cache=True)
+def _format_rows(table, out, power_high, power_low):
+    """Write ``table`` as CSV rows into ``out``; return the bytes written, or -1 if unsure."""
+    at = 0
+    rows, columns = table.shape
+    for row in range(rows):
+        for column in range(columns):
+            at = _format_number(table[row, column], out, at, power_high, power_low)
+            if at < 0:
+                return -1
+            out[at] = 44 if column + 1 < columns else 10
+            at += 1
+    return at
+
+
+def _csv_rows(table: np.ndarray) -> bytes:
+    """Return the rows of ``table`` as CSV text, every value in repr's shortest exact form."""
+    out = np.empty(table.size * _FIELD_WIDTH, dtype=np.uint8)
+    length = _format_rows(table, out, *_powers_of_ten())
+    if length >= 0:
+        return out[:length].tobytes()
+    row_format = ','.join(['%r'] * table.shape[1]) + '\n'
+    return ((row_format * len(table)) % tuple(table.ravel().tolist())).encode('ascii')
 
 
 def _write_atomically(path: str, write) -> None:

@@ -310,6 +310,53 @@ def test_csv_numbers_numpy_accepts_take_the_slow_path(tmp_path, monkeypatch):
     assert calls == [1]
 
 
+def _repr_rows(time, columns):
+    return ''.join(','.join(repr(float(value)) for value in row) + '\n'
+                   for row in zip(time, *columns.values()))
+
+
+def test_write_csv_writes_reprs_digits(tmp_path, monkeypatch):
+    from inverse_dynamics import recording
+    results = []
+    format_rows = recording._format_rows
+
+    def spy(*args):
+        results.append(format_rows(*args))
+        return results[-1]
+    monkeypatch.setattr(recording, '_format_rows', spy)
+    rng = np.random.default_rng(12)
+    samples = 3000
+    # (Up to 2^50 and 10^15: larger ones are often integers with exact ties at 17 digits, as
+    # are 2^-25..2^-22; those are tried below.)
+    powers = 2.0 ** rng.integers(-700, 50, samples)
+    tens = 10.0 ** rng.integers(-240, 15, samples)
+    columns = {
+        'normal': rng.standard_normal(samples),
+        'scaled': rng.standard_normal(samples) * 10.0 ** rng.integers(-12, 12, samples),
+        'short': np.array([round(value, int(places)) for value, places in zip(
+            rng.standard_normal(samples), rng.integers(0, 12, samples))]),
+        'integers': rng.integers(-10 ** 6, 10 ** 6, samples).astype(float),
+        'eighths': rng.integers(8 * 10 ** 15, 9 * 10 ** 15, samples) / 8.0,  # 17-digit ties
+        'powers_of_two': np.where(np.abs(np.log2(powers) + 23.5) < 2, 0.5, powers),
+        'below_powers_of_two': np.nextafter(powers, 0.0),
+        'above_powers_of_two': np.nextafter(powers, np.inf),
+        'near_powers_of_ten': np.nextafter(tens, np.where(rng.random(samples) < 0.5, 0, np.inf)),
+        'special': np.resize([0.0, -0.0, np.nan, np.inf, -np.inf, 1e16, 1e-5, 0.0001, 123.0,
+                              1e15 + 0.5, 0.1, 5e-250], samples),
+    }
+    time = np.cumsum(rng.uniform(1e-3, 2e-3, samples))
+    path = tmp_path / 'reprs.csv'
+    write_csv(path, time, columns)
+    assert results and all(length >= 0 for length in results)  # the fast path wrote it all
+    assert path.read_text() == 'time,' + ','.join(columns) + '\n' + _repr_rows(time, columns)
+    # Values it cannot decide (exact ties, beyond 1e250) hand their block to repr itself.
+    results.clear()
+    hard = {'hard': np.array([2.0 ** -25, 1e23, 2.0 ** 60 + 2 ** 8, 1e300, 5e-324])}
+    write_csv(path, np.arange(5.0), hard)
+    assert results == [-1]
+    assert path.read_text() == 'time,hard\n' + _repr_rows(np.arange(5.0), hard)
+
+
 # --- The differentiator ---------------------------------------------------------------------
 
 AMPLITUDES = np.array([0.8, 0.3, 0.05])
