@@ -23,7 +23,8 @@ SQLite's or MCAP's magic bytes is a ROS 2 bag, any other text file is CSV.
 - CSV: one header row naming the columns (``#`` comment lines may precede it), ``time`` [s]
   and ``position.<joint>`` for every model joint, optionally ``velocity.<joint>``,
   ``acceleration.<joint>`` and ``effort.<joint>`` (for every joint or for none); other columns
-  are ignored. Parsed by numpy's C reader (``np.loadtxt``).
+  are ignored. Plain decimal numbers are read by compiled code that rounds as ``float()``
+  does; any other file goes to ``np.loadtxt``, which also finds the line of any error.
 - Bags: the ``sensor_msgs/msg/JointState`` messages on one topic, read by joint name, timed by
   their header stamps. Read with rosbags (pure Python, both storage formats, no ROS install),
   an optional dependency imported only when a bag is read or written.
@@ -31,7 +32,8 @@ SQLite's or MCAP's magic bytes is a ROS 2 bag, any other text file is CSV.
 :func:`derivative` is a zero-phase (non-causal) Savitzky-Golay differentiator on non-uniform
 stamps; :func:`complete` fills missing velocities and accelerations with it. The writers
 (:func:`write_csv`, :func:`write_joint_state_bag`) are atomic: they write a temporary sibling
-and rename it, so a failed write leaves nothing behind.
+and rename it, so a failed write leaves nothing behind. CSV numbers are written as ``repr``
+writes them (the shortest digits that read back bit for bit), by compiled code.
 
 Reference: A. Savitzky, M. J. E. Golay, "Smoothing and differentiation of data by simplified
 least squares procedures", Analytical Chemistry 36(8), 1964.
@@ -58,7 +60,6 @@ from numba import njit
 import numpy as np
 
 KINDS = ('position', 'velocity', 'acceleration', 'effort')
-OPTIONAL_KINDS = ('velocity', 'acceleration', 'effort')
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 SQLITE_MAGIC = b'SQLite format 3\x00'
 MCAP_MAGIC = b'\x89MCAP0\r\n'
@@ -768,8 +769,8 @@ def derivative(time, values, half_window: int = DEFAULT_HALF_WINDOW,
     that sample. The window is centred, so nothing lags; within ``half_window`` of either end it
     is the first or last ``2 half_window + 1`` samples instead (a one-sided fit, less smooth).
 
-    Exact (to rounding) for polynomials up to ``degree`` on any stamps, and on a uniform grid
-    for ``degree + 1`` at the centre of the window. For a smooth signal with
+    Exact (to rounding) for polynomials up to ``degree`` on any stamps; for an odd degree also
+    for ``degree + 1`` at the centre of a uniform window. For a smooth signal with
     ``|d^(p+1) y / dt^(p+1)| <= M`` (p = ``degree``), the error at sample i is at most
     ``M / (p+1)! sum_j |w_ij| |t_j - t_i|^(p+1)`` (w: the fit's weights; see
     :func:`derivative_error_bound`). On a uniform grid of step h with the defaults (p = 3,
@@ -891,13 +892,14 @@ def write_csv(path, time, columns: Dict[str, np.ndarray], header_comments=()) ->
         ``position.<joint>``, ``effort.<joint>``, ... to make the file a recording).
     :param header_comments: lines written before the header row, each after ``# ``.
     :raises ConfigError: naming the full path and the reason if the file cannot be written.
-    :raises ValueError: for a column of the wrong shape or a name with a comma or newline.
+    :raises ValueError: for a column of the wrong shape or a name that would not read back.
     """
     time = np.asarray(time, dtype=np.float64)
     names = ['time', *columns]
-    for column in names:
-        if re.search(r'[,\r\n]', column) or column != column.strip():
-            raise ValueError(f'column name {column!r}: no commas, newlines or outer spaces')
+    for column in columns:
+        if re.search(r'[,\r\n]', column) or column != column.strip() or column == 'time':
+            raise ValueError(f'column name {column!r}: no commas, newlines or outer spaces, '
+                             'and not time (the first column)')
     table = np.empty((len(time), len(names)))
     table[:, 0] = time
     for place, (column, values) in enumerate(columns.items(), start=1):
@@ -1152,6 +1154,9 @@ def write_joint_state_bag(path, stamps_ns, joint_names: Sequence[str], position,
     if stamps.ndim != 1 or not np.issubdtype(stamps.dtype, np.integer):
         raise ValueError(f'stamps_ns must be a 1-D integer array, got {stamps.dtype} '
                          f'{stamps.shape}')
+    if stamps.size and not 0 <= stamps.min() <= stamps.max() < 2 ** 31 * 1_000_000_000:
+        raise ValueError('stamps_ns must be in [0, 2^31 s) (builtin_interfaces/Time.sec is '
+                         f'int32), got {stamps.min()} .. {stamps.max()}')
     joint_names = [str(joint) for joint in joint_names]
     shape = (len(stamps), len(joint_names))
     arrays = []

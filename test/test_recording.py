@@ -791,6 +791,22 @@ def test_write_csv_rejects_mismatched_columns(tmp_path):
                                                        'position.elbow': np.zeros(2)})
     with pytest.raises(ValueError, match='no commas, newlines'):
         write_csv(tmp_path / 'x.csv', np.arange(3.0), {'a,b': np.zeros(3)})
+    with pytest.raises(ValueError, match="column name 'time'"):
+        write_csv(tmp_path / 'x.csv', np.arange(3.0), {'time': np.zeros(3)})
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_joint_state_bag_rejects_bad_arguments(tmp_path):
+    good = {'stamps_ns': np.arange(3) + T0_NS, 'joint_names': JOINTS,
+            'position': np.zeros((3, 3)), 'velocity': None, 'effort': None}
+    for change, message in [
+            ({'position': np.zeros((3, 2))}, r'position: shape \(3, 2\), expected \(3, 3\)'),
+            ({'effort': np.zeros((2, 3))}, r'effort: shape \(2, 3\), expected \(3, 3\)'),
+            ({'stamps_ns': np.arange(3) * 0.5}, 'stamps_ns must be a 1-D integer array'),
+            ({'stamps_ns': np.arange(3) - 1}, r'stamps_ns must be in \[0, 2\^31 s\)'),
+            ({'storage': 'rosbag1'}, "storage must be one of mcap, sqlite3, got 'rosbag1'")]:
+        with pytest.raises(ValueError, match=message):
+            write_joint_state_bag(tmp_path / 'bag', **{**good, **change})
     assert list(tmp_path.iterdir()) == []
 
 
