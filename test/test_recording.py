@@ -468,8 +468,8 @@ def test_completed_rates_within_their_bounds(tmp_path):
         'least-squares fit over 9 samples (Savitzky-Golay)')
 
 
-def _lag(time, estimate, exact, rate):
-    """Return the delay d [s] that best explains estimate(t) = exact(t - d) (least squares)."""
+def _lag(estimate, exact, rate):
+    """Return the delay d [s] that best explains estimate(t) = exact(t - d), linearised."""
     inside = slice(20, -20)
     return float(-((estimate - exact)[inside] @ rate[inside]) / (rate[inside] @ rate[inside]))
 
@@ -479,11 +479,11 @@ def test_derivative_has_no_lag():
     position = _sines(time)
     velocity, acceleration = _sines(time, 1), _sines(time, 2)
     step = float(np.diff(time).mean())
-    lag = _lag(time, derivative(time, position), velocity, acceleration)
+    lag = _lag(derivative(time, position), velocity, acceleration)
     assert abs(lag) < 1e-3 * step
     # The estimator sees the lag of a causal (backward) difference, about half a step.
     backward = np.concatenate([[0.0], np.diff(position) / np.diff(time)])
-    assert _lag(time, backward, velocity, acceleration) == pytest.approx(step / 2, rel=0.1)
+    assert _lag(backward, velocity, acceleration) == pytest.approx(step / 2, rel=0.1)
     # Zero phase: running time backwards mirrors the result exactly (up to rounding).
     mirrored = derivative(-time[::-1], position[::-1])[::-1]
     np.testing.assert_allclose(mirrored, -derivative(time, position), rtol=0, atol=1e-9)
