@@ -462,7 +462,7 @@ def _parse_simple_csv(body: bytes, columns: int, order) -> Optional[np.ndarray]:
 
 def _csv_header(name: str, content: bytes):
     """Return the header row, its line number (1-based) and the offset of the next line."""
-    position = 0
+    position = 3 if content.startswith(b'\xef\xbb\xbf') else 0  # spreadsheets' byte order mark
     line = 0
     while position < len(content):
         end = content.find(b'\n', position)

@@ -210,12 +210,12 @@ def test_zero_header_stamps_fall_back_to_receive_time(tmp_path):
     assert 'header stamps are all zero: time is the bag receive time' in recording.notes
 
 
-def test_csv_columns_by_name_with_comments_extra_columns_and_crlf(tmp_path):
+def test_csv_columns_by_name_with_bom_comments_extra_columns_and_crlf(tmp_path):
     model = load_model(CONFIG / 'planar_2r.yaml')
     first, second = model.joint_names
     path = tmp_path / 'recording.csv'
     path.write_bytes(
-        f'# recorded on the bench\r\n\r\nnote,position.{second},time,effort.{first},'
+        f'\ufeff# recorded on the bench\r\n\r\nnote,position.{second},time,effort.{first},'
         f'position.{first},effort.{second},position.unused\r\n'
         f'7,0.5,0.0,1.5,0.25,2.5,9\r\n\r\n8,0.75,0.01,1.75,0.125,2.75,9\r\n'.encode())
     recording = read_recording(path, model.joint_names)
