@@ -131,6 +131,14 @@ def read_recording(path, joint_names: Sequence[str], topic: str = '/joint_states
     """
     Read a joint-state recording: a CSV file or a ROS 2 bag (directory, ``.mcap`` or ``.db3``).
 
+    From a bag, every ``sensor_msgs/msg/JointState`` on ``topic`` is read by joint name (any
+    order, other joints ignored) and timed by its header stamp; velocity and effort are kept
+    when every message has them. Messages naming none of the model's joints (another publisher
+    on the same topic, a gripper say) are skipped and counted in the notes; a message with only
+    some of them, a joint named twice or arrays of the wrong length are errors naming the
+    message's index and stamp. If every header stamp is zero (an unstamped publisher), the bag's
+    receive times are used instead, and the notes say so.
+
     :param path: the CSV file, the bag directory or a single bag storage file.
     :param joint_names: the model's joints, in model order (``model.joint_names``).
     :param topic: for bags, the ``sensor_msgs/msg/JointState`` topic to read.
