@@ -798,11 +798,16 @@ def derivative(time, values, half_window: int = DEFAULT_HALF_WINDOW,
     values = np.asarray(values, dtype=np.float64)
     _check_derivative_arguments(time, values.shape[0] if values.ndim else 0, half_window,
                                 degree)
+    return _apply_weights(_derivative_weights(time, half_window, degree), values, half_window)
+
+
+def _apply_weights(blocks, values: np.ndarray, half_window: int) -> np.ndarray:
+    """Return the derivative of ``values`` from the weight blocks of _derivative_weights."""
     flat = values.reshape(len(values), -1)
     samples = len(flat)
     width = 2 * half_window + 1
     out = np.empty_like(flat)
-    for first, weights, _ in _derivative_weights(time, half_window, degree):
+    for first, weights, _ in blocks:
         stop = first + weights.shape[1]
         block = out[first:stop]
         if first >= half_window and stop <= samples - half_window:
@@ -862,15 +867,18 @@ def complete(recording: Recording, half_window: int = DEFAULT_HALF_WINDOW,
               '(Savitzky-Golay)')
     notes = list(recording.notes)
     changes = {}
+    _check_derivative_arguments(recording.time, recording.samples, half_window, degree)
+    # The weights depend on the stamps only: computed once for both rates.
+    blocks = [(first, weights, None) for first, weights, _ in
+              _derivative_weights(recording.time, half_window, degree)]
     velocity = recording.velocity
     if velocity is None:
-        velocity = _frozen(derivative(recording.time, recording.position, half_window, degree))
+        velocity = _frozen(_apply_weights(blocks, recording.position, half_window))
         changes['velocity'] = velocity
         notes.append(f'velocity derived from position {method}')
     if recording.acceleration is None:
         source = 'derived velocity' if 'velocity' in changes else 'recorded velocity'
-        changes['acceleration'] = _frozen(derivative(recording.time, velocity, half_window,
-                                                     degree))
+        changes['acceleration'] = _frozen(_apply_weights(blocks, velocity, half_window))
         notes.append(f'acceleration derived from {source} {method}')
     return replace(recording, notes=tuple(notes), **changes)
 
