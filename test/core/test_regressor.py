@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 SHIPPED = ('seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml')
 
 

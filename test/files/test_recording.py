@@ -40,7 +40,7 @@ from inverse_dynamics.recording import (
 import numpy as np
 import pytest
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
+CONFIG = Path(__file__).resolve().parents[2] / 'config'
 JOINTS = ('shoulder', 'elbow', 'wrist')
 T0_NS = 1_700_000_000_123_456_789  # a realistic epoch stamp: float64 seconds would lose ns
 JOINT_STATE = 'sensor_msgs/msg/JointState'
