@@ -32,7 +32,7 @@ import sys
 from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.dynamics import (
     compile_kernels, COMPILING_MESSAGE, friction_vector, gravity_vector, inverse_dynamics,
-    kernels_cached, mass_and_coriolis)
+    kernels_cached, mass_and_coriolis, TIP_FRAMES, tip_jacobian, wrench_efforts)
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 import numpy as np
@@ -40,21 +40,21 @@ import numpy as np
 PROGRAM = 'compute_torques'
 
 
-def _parse_values(text: str, name: str, model) -> np.ndarray:
+def _parse_values(text: str, name: str, count: int, what: str) -> np.ndarray:
     try:
         values = [float(item) for item in text.split(',')]
     except ValueError:
-        raise ConfigError(f'--{name}: expected {model.dof} comma-separated numbers, '
+        raise ConfigError(f'--{name}: expected {count} comma-separated numbers, '
                           f'got {text!r}') from None
-    if len(values) != model.dof:
-        raise ConfigError(f'--{name}: expected {model.dof} values (joints '
-                          f'{", ".join(model.joint_names)}), got {len(values)}: {text!r}')
+    if len(values) != count:
+        raise ConfigError(f'--{name}: expected {count} values ({what}), got {len(values)}: '
+                          f'{text!r}')
     if not all(math.isfinite(value) for value in values):
         raise ConfigError(f'--{name}: values must be finite, got {text!r}')
     return np.array(values)
 
 
-VALUE_OPTIONS = ('--position', '--velocity', '--acceleration')
+VALUE_OPTIONS = ('--position', '--velocity', '--acceleration', '--wrench')
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -77,9 +77,18 @@ def build_parser() -> argparse.ArgumentParser:
                         help='revolute joint values are in degrees (deg, deg/s, deg/s^2)')
     parser.add_argument('--precision', type=int, default=4, metavar='N',
                         help='decimals in the text output (default: 4)')
+    parser.add_argument('--wrench', metavar='W',
+                        help='fx,fy,fz,tx,ty,tz [N, N m]: a wrench the last link exerts at its '
+                        'joint frame origin; tau gains J^T w')
+    parser.add_argument('--wrench-frame', choices=TIP_FRAMES, default='tip',
+                        help="the wrench's axes: the last joint frame's (tip, default) or the "
+                        "base's")
+    parser.add_argument('--jacobian', action='store_true',
+                        help="also print J, the last joint frame origin's 6 x N geometric "
+                        'Jacobian (linear rows first), in --wrench-frame axes')
     parser.add_argument('--json', action='store_true',
-                        help='print one JSON object (joint_names, M, C, g, friction, tau; full '
-                        'precision)')
+                        help='print one JSON object (joint_names, M, C, g, friction, tau, and '
+                        'jacobian, wrench_efforts when asked for; full precision)')
     return parser
 
 
@@ -102,9 +111,12 @@ def main(argv=None) -> int:
     try:
         model = load_model(args.params_file)
         zeros = ','.join(['0'] * model.dof)
-        q = _parse_values(args.position, 'position', model)
-        qd = _parse_values(args.velocity or zeros, 'velocity', model)
-        qdd = _parse_values(args.acceleration or zeros, 'acceleration', model)
+        joints = f'joints {", ".join(model.joint_names)}'
+        q = _parse_values(args.position, 'position', model.dof, joints)
+        qd = _parse_values(args.velocity or zeros, 'velocity', model.dof, joints)
+        qdd = _parse_values(args.acceleration or zeros, 'acceleration', model.dof, joints)
+        wrench = None if args.wrench is None else _parse_values(
+            args.wrench, 'wrench', 6, 'fx, fy, fz [N], tx, ty, tz [N m]')
     except ConfigError as error:
         return fail(PROGRAM, error)
     for warning in model_warnings(model):
@@ -118,27 +130,26 @@ def main(argv=None) -> int:
         print(f'{PROGRAM}: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
         compile_kernels()
     mass, coriolis = mass_and_coriolis(model, q, qd)
-    gravity = gravity_vector(model, q)
-    friction = friction_vector(model, qd)
+    # (text label, JSON key, value), in the order they are printed
+    results = [('M', 'M', mass), ('C', 'C', coriolis), ('g', 'g', gravity_vector(model, q)),
+               ('f', 'friction', friction_vector(model, qd))]
     tau = inverse_dynamics(model, q, qd, qdd)
+    if wrench is not None:
+        from_wrench = wrench_efforts(model, q, wrench, args.wrench_frame)
+        results.append(('J^T w', 'wrench_efforts', from_wrench))
+        tau = tau + from_wrench
+    results.append(('tau', 'tau', tau))
+    if args.jacobian:
+        results.append(('J', 'jacobian', tip_jacobian(model, q, args.wrench_frame)))
     if args.json:
-        print(json.dumps({
-            'joint_names': list(model.joint_names),
-            'M': mass.tolist(),
-            'C': coriolis.tolist(),
-            'g': gravity.tolist(),
-            'friction': friction.tolist(),
-            'tau': tau.tolist(),
-        }))
+        document = {'joint_names': list(model.joint_names)}
+        document.update((key, value.tolist()) for _, key, value in results)
+        print(json.dumps(document))
         return 0
     print('joints: ' + ' '.join(model.joint_names))
-    for label, value in (('M', mass), ('C', coriolis), ('g', gravity), ('f', friction),
-                         ('tau', tau)):
+    for label, _, value in results:
         text = _format_matrix(value, args.precision)
-        if value.ndim == 2:
-            print(f'{label} =\n{text}')
-        else:
-            print(f'{label} = {text}')
+        print(f'{label} =\n{text}' if value.ndim == 2 else f'{label} = {text}')
     return 0
 
 

@@ -30,7 +30,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.model import (
     check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS, JOINT_KEYS,
-    payload_from_parameters, PAYLOAD_KEYS, RobotModel, TOP_LEVEL_KEYS, with_payload)
+    model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel, TOP_LEVEL_KEYS,
+    with_payload)
 from inverse_dynamics.options import NODE_OPTIONS
 from inverse_dynamics.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
@@ -202,3 +203,58 @@ def payload_parameters(message) -> Dict[str, Any]:
     for key in INERTIA_KEYS:
         values[f'payload.inertia.{key}'] = float(getattr(inertia, key))
     return values
+
+
+def changed_configuration(values: Mapping[str, Any], changes, model_names: Sequence[str],
+                          source: str, description: Optional[str] = None):
+    """
+    Return the configuration after a parameter change, or why the change is refused.
+
+    :param values: every parameter value now (options and model), flat.
+    :param changes: (name, value) pairs; a value of None deletes the parameter, which is
+        refused. Names that are not the node's own (ROS's ``use_sim_time``) are ignored.
+    :param model_names: the model parameters the node has.
+    :param source: what to name in messages.
+    :param description: the URDF in use in ``robot_description`` mode.
+    :return: ``(configuration, None)``, ``(None, reason)``, or ``(None, None)`` when no change
+        concerns the node.
+    """
+    values = dict(values)
+    ours = [(name, value) for name, value in changes if name in values]
+    if not ours:
+        return None, None
+    for name, value in ours:
+        if value is None:
+            return None, f'{name}: cannot be deleted'
+        values[name] = plain(value)
+    try:
+        return configure(values, model_names, source, description), None
+    except ValueError as error:  # ConfigError, or an option's ValueError
+        return None, str(error)
+    except Exception as error:  # a value nobody foresaw must not take the node down
+        return None, f'{type(error).__name__}: {error}'
+
+
+def change_notes(old: Optional[Configuration], new: Configuration, logged: set):
+    """
+    Return what to log when ``new`` replaces ``old``: (information, warnings).
+
+    :param old: the configuration in use (None at start-up).
+    :param new: the one that replaces it.
+    :param logged: model warnings logged before (updated): each is logged once.
+    :return: two lists of lines.
+    """
+    information, warnings = [], []
+    model = new.model
+    if model is not None:
+        for warning in model_warnings(model):
+            if warning not in logged:
+                logged.add(warning)
+                warnings.append(warning)
+        if old is None or old.model is None or old.model.joint_names != model.joint_names:
+            information.append(f'model from {model.source}: {model.dof} joints '
+                               f'({", ".join(model.joint_names)})')
+    if old is not None and old.options['enabled'] != new.options['enabled']:
+        information.append('effort output ' + ('enabled' if new.options['enabled'] else
+                                               'disabled (enabled is false)'))
+    return information, warnings

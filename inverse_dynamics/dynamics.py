@@ -456,9 +456,64 @@ def gather_finite(source, index, out):
 
 
 @njit(**_JIT)
-def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, saturated):
-    """Write tau clipped to +-limits into tau; return the clipped count, -1 if not finite."""
-    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
+def _tip_jacobian(packed, q, in_tip_axes, jacobian):
+    """
+    Write into jacobian (6 x n) the geometric Jacobian of the last joint frame's origin.
+
+    Rows 0-2 are the linear velocity of that origin, rows 3-5 the angular velocity of the last
+    link, per unit joint velocity; in base axes, or in the last joint frame's axes.
+    """
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    rotations = np.empty((n, 3, 3))  # joint frames in the base
+    origins = np.empty((n, 3))
+    current = np.eye(3)
+    px = py = pz = 0.0
+    for i in range(n):
+        dx, dy, dz = _rotate(current, pos[i, 0], pos[i, 1], pos[i, 2])
+        px, py, pz = px + dx, py + dy, pz + dz
+        following = np.empty((3, 3))
+        for r in range(3):
+            for c in range(3):
+                following[r, c] = (current[r, 0] * rot[i, 0, c] + current[r, 1] * rot[i, 1, c]
+                                   + current[r, 2] * rot[i, 2, c])
+        current = following
+        rotations[i] = current
+        origins[i, 0], origins[i, 1], origins[i, 2] = px, py, pz
+    for j in range(n):
+        row = packed[j]
+        zx, zy, zz = _rotate(rotations[j], row[_AXIS], row[_AXIS + 1], row[_AXIS + 2])
+        if row[_PRISMATIC] > 0.5:
+            lx, ly, lz, ax, ay, az = zx, zy, zz, 0.0, 0.0, 0.0
+        else:
+            lx, ly, lz = _cross(zx, zy, zz, px - origins[j, 0], py - origins[j, 1],
+                                pz - origins[j, 2])
+            ax, ay, az = zx, zy, zz
+        if in_tip_axes:
+            lx, ly, lz = _rotate_back(current, lx, ly, lz)
+            ax, ay, az = _rotate_back(current, ax, ay, az)
+        jacobian[0, j], jacobian[1, j], jacobian[2, j] = lx, ly, lz
+        jacobian[3, j], jacobian[4, j], jacobian[5, j] = ax, ay, az
+
+
+@njit(**_JIT)
+def _add_wrench(packed, q, wrench, in_tip_axes, tau):
+    """Add J^T wrench to tau: what the joints supply for the tip to exert the wrench."""
+    n = q.shape[0]
+    jacobian = np.empty((6, n))
+    _tip_jacobian(packed, q, in_tip_axes, jacobian)
+    for j in range(n):
+        total = 0.0
+        for k in range(6):
+            total += jacobian[k, j] * wrench[k]
+        tau[j] += total
+
+
+@njit(**_JIT)
+def _clip(tau, limits, saturated):
+    """Clip tau to +-limits, flag the clipped joints; return their count, -1 if not finite."""
     for i in range(tau.shape[0]):
         if not math.isfinite(tau[i]):
             return -1
@@ -474,6 +529,35 @@ def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, satur
             continue
         saturated[i] = True
         clipped += 1
+    return clipped
+
+
+@njit(**_JIT)
+def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, saturated):
+    """Write tau clipped to +-limits into tau; return the clipped count, -1 if not finite."""
+    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
+    return _clip(tau, limits, saturated)
+
+
+@njit(**_JIT)
+def _saturated_rnea_wrench(packed, gravity, q, qd, qdd, friction_qd, wrench, in_tip_axes,
+                           limits, tau, saturated):
+    """As _saturated_rnea, with J^T wrench added before the clipping."""
+    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
+    _add_wrench(packed, q, wrench, in_tip_axes, tau)
+    return _clip(tau, limits, saturated)
+
+
+@njit(cache=True, nogil=True)
+def _saturated_batch(packed, gravity, q, qd, qdd, friction_qd, limits, tau, saturated):
+    """Saturated tau of many samples; return the clipped count, -1 if any is not finite."""
+    clipped = 0
+    for k in range(q.shape[0]):
+        _actuated_rnea(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], tau[k])
+        count = _clip(tau[k], limits, saturated[k])
+        if count < 0:
+            return -1
+        clipped += count
     return clipped
 
 
@@ -544,6 +628,35 @@ class PreparedModel:
         """
         return _saturated_rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
                                q, qd, qdd, friction_qd, self.effort_limits, tau, saturated)
+
+    def saturated_inverse_dynamics_wrench(self, q, qd, qdd, friction_qd, wrench, in_tip_axes,
+                                          tau, saturated, include_gravity: bool = True) -> int:
+        """
+        As :meth:`saturated_inverse_dynamics`, with J^T ``wrench`` added before the clipping.
+
+        :param wrench: (force [N], torque [N m]) that the last link exerts at its joint
+            frame's origin, in base axes or, if ``in_tip_axes``, in that frame's axes.
+        :param in_tip_axes: the axes of ``wrench``.
+        """
+        return _saturated_rnea_wrench(
+            self._packed, self._gravity if include_gravity else _ZERO_GRAVITY, q, qd, qdd,
+            friction_qd, wrench, in_tip_axes, self.effort_limits, tau, saturated)
+
+    def saturated_batch_into(self, q, qd, qdd, friction_qd, tau, saturated,
+                             include_gravity: bool = True) -> int:
+        """
+        Write saturated tau of many samples (arrays of shape (samples, dof)) into ``tau``.
+
+        :return: how many entries were clipped (flagged in ``saturated``), -1 if one is not
+            finite.
+        """
+        return _saturated_batch(self._packed, self._gravity if include_gravity
+                                else _ZERO_GRAVITY, q, qd, qdd, friction_qd,
+                                self.effort_limits, tau, saturated)
+
+    def tip_jacobian_into(self, q, in_tip_axes: bool, jacobian):
+        """Write the last joint frame's 6 x dof geometric Jacobian into ``jacobian``."""
+        _tip_jacobian(self._packed, q, in_tip_axes, jacobian)
 
     def inverse_dynamics_batch_into(self, q, qd, qdd, friction_qd, tau,
                                     include_gravity: bool = True):
@@ -718,6 +831,50 @@ def gravity_vector(model: RobotModel, q) -> np.ndarray:
     return tau
 
 
+TIP_FRAMES = ('base', 'tip')
+
+
+def _in_tip_axes(frame: str) -> bool:
+    if frame not in TIP_FRAMES:
+        raise ValueError(f'frame: must be one of {", ".join(TIP_FRAMES)}, got {frame!r}')
+    return frame == 'tip'
+
+
+def tip_jacobian(model: RobotModel, q, frame: str = 'base') -> np.ndarray:
+    """
+    Return the geometric Jacobian J of the last joint frame's origin, 6 x dof.
+
+    J qd = (v, w): rows 0-2 the linear velocity [m/s] of that origin, rows 3-5 the angular
+    velocity [rad/s] of the last link; Pinocchio's ``getJointJacobian`` of the last joint with
+    ``LOCAL_WORLD_ALIGNED`` (``frame='base'``) or ``LOCAL`` (``frame='tip'``).
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param frame: ``base`` for base axes, ``tip`` for the last joint frame's axes.
+    :return: J [m/rad | 1, rad/rad | rad/m], shape (6, dof).
+    """
+    jacobian = np.empty((6, model.dof))
+    prepare(model).tip_jacobian_into(_vector(model, 'q', q), _in_tip_axes(frame), jacobian)
+    return jacobian
+
+
+def wrench_efforts(model: RobotModel, q, wrench, frame: str = 'tip') -> np.ndarray:
+    """
+    Return J^T w: the joint efforts with which the last link exerts the wrench w.
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param wrench: (fx, fy, fz [N], tx, ty, tz [N m]) that the last link exerts on its
+        environment, at its joint frame's origin.
+    :param frame: the axes of ``wrench``: ``tip`` (the last joint frame's) or ``base``.
+    :return: efforts [N m | N], shape (dof,).
+    """
+    wrench = np.ascontiguousarray(wrench, dtype=np.float64)
+    if wrench.shape != (6,):
+        raise ValueError(f'wrench: expected 6 values (force, torque), got shape {wrench.shape}')
+    return tip_jacobian(model, q, frame).T @ wrench
+
+
 def friction_vector(model: RobotModel, qd) -> np.ndarray:
     """
     Return the friction efforts tau_f = viscous qd + coulomb tanh(qd / s), per joint.
@@ -734,7 +891,8 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
 
 
 _KERNELS = (gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
-            _rnea_batch, _mass_matrix, _mass_and_coriolis, _add_friction)
+            _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _mass_matrix,
+            _mass_and_coriolis, _add_friction, _tip_jacobian)
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
                      'afterwards; this takes a few seconds)')
 
@@ -765,6 +923,12 @@ def compile_kernels():
                                         np.zeros(1, dtype=bool))
     prepared.inverse_dynamics_batch_into(samples, samples, samples, samples, np.empty((1, 1)))
     prepared.friction_into(vector, np.empty(1))
+    flags = np.zeros(1, dtype=bool)
+    prepared.saturated_inverse_dynamics_wrench(vector, vector, vector, vector, np.zeros(6), True,
+                                               np.empty(1), flags)
+    prepared.saturated_batch_into(samples, samples, samples, samples, np.empty((1, 1)),
+                                  np.zeros((1, 1), dtype=bool))
+    prepared.tip_jacobian_into(vector, True, np.empty((6, 1)))
     for with_friction in (True, False):  # the two kernels of inverse_dynamics()
         inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
     prepared.mass_matrix_into(vector, matrix)

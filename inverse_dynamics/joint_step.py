@@ -31,6 +31,7 @@ from inverse_dynamics.differentiation import Differentiator
 from inverse_dynamics.dynamics import gather_finite, prepare
 from inverse_dynamics.model import RobotModel
 from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.trajectory_step import TRAJECTORY_DROP_REASONS
 import numpy as np
 
 # Drop reasons, in the order the diagnostics list them.
@@ -131,13 +132,14 @@ class JointStep:
         self._index_cache[names] = result
         return result
 
-    def compute(self, message, differentiator: Differentiator):
+    def compute(self, message, differentiator: Differentiator, wrench=None):
         """
         Fill the output buffers from ``message``.
 
         :param message: a ``sensor_msgs/JointState`` (or any object with its fields).
         :param differentiator: the node's differentiator for this model; it is advanced only
             when the message is accepted.
+        :param wrench: None, or a :class:`TipWrench` in force, whose J^T w is added.
         :return: None if accepted, else ``(reason, detail)`` with a reason of
             :data:`DROP_REASONS`.
         """
@@ -181,10 +183,15 @@ class JointStep:
             qdd = differentiator.acceleration(qd, velocity_valid)
         else:
             qdd = self.zeros
-        clipped = self.prepared.saturated_inverse_dynamics(
-            q, qd if self.include_coriolis else self.zeros, qdd,
-            qd if self.include_friction else self.zeros, self.effort, self.clipped,
-            self.include_gravity)
+        rigid_qd = qd if self.include_coriolis else self.zeros
+        friction_qd = qd if self.include_friction else self.zeros
+        if wrench is None:
+            clipped = self.prepared.saturated_inverse_dynamics(
+                q, rigid_qd, qdd, friction_qd, self.effort, self.clipped, self.include_gravity)
+        else:
+            clipped = self.prepared.saturated_inverse_dynamics_wrench(
+                q, rigid_qd, qdd, friction_qd, wrench.wrench, wrench.in_tip_axes, self.effort,
+                self.clipped, self.include_gravity)
         if clipped < 0:
             return 'non_finite_effort', f'efforts overflowed: {self.effort.tolist()}'
         self.saturated = self.clipped if clipped else None
@@ -221,6 +228,83 @@ def next_differentiator(differentiator: Optional[Differentiator], old, new):
     return differentiator
 
 
+class TipWrench:
+    """
+    The latest commanded tip wrench: in which axes, and until when it counts.
+
+    The wrench is what the last link exerts on its environment at its joint frame's origin;
+    its axes are named by a frame of the model: the last joint's (or empty), a frame fixed to
+    the last link (a URDF link folded into it), or one fixed to the base (``base``, the URDF's
+    base link). A wrench that is not renewed within the timeout stops counting.
+    """
+
+    def __init__(self):
+        """Start with no wrench."""
+        self.wrench = np.zeros(6)
+        self.in_tip_axes = True
+        self.frame = ''
+        self.received_at = None  # monotonic [s]
+
+    def take(self, model: Optional[RobotModel], message, now: float) -> Optional[str]:
+        """
+        Take a new wrench; return why it is refused, or None.
+
+        :param model: the model in use (its frames name the axes; None: none yet).
+        :param message: a ``geometry_msgs/WrenchStamped`` (or an object with its fields):
+            ``wrench.force`` [N], ``wrench.torque`` [N m], in ``header.frame_id``'s axes.
+        :param now: the monotonic time of reception [s].
+        :return: None if accepted (the previous wrench is replaced), else the reason.
+        """
+        if model is None:
+            return 'no robot model yet'
+        force, torque, frame = message.wrench.force, message.wrench.torque, message.header.frame_id
+        wrench = np.array([force.x, force.y, force.z, torque.x, torque.y, torque.z], dtype=float)
+        if not np.isfinite(wrench).all():
+            return f'non-finite wrench {wrench.tolist()}'
+        name = frame or model.joint_names[-1]
+        found = model.frames.get(name)
+        last = model.dof - 1
+        if found is None or found.joint not in (-1, last):
+            usable = [key for key, value in model.frames.items() if value.joint in (-1, last)]
+            return (f'frame {name!r} is neither fixed to the last link nor to the base (one of '
+                    f'{", ".join(usable)})')
+        rotation = found.rotation
+        self.wrench = np.concatenate([rotation @ wrench[:3], rotation @ wrench[3:]])
+        self.in_tip_axes = found.joint == last
+        self.frame = name
+        self.received_at = now
+        return None
+
+    def active(self, now: float, timeout: float) -> bool:
+        """Return whether the wrench counts at ``now`` (``timeout`` [s], 0: never expires)."""
+        if self.received_at is None:
+            return False
+        return timeout == 0.0 or now - self.received_at <= timeout
+
+
+class InputWatchdog:
+    """Whether the joint states went stale: none accepted for longer than the timeout."""
+
+    def __init__(self, now: float):
+        """Start watching at ``now`` (monotonic [s])."""
+        self.last_accepted = now
+        self.stale = False
+        self.episodes = 0  # how often the input went stale
+
+    def accepted(self, now: float):
+        """Note an accepted joint state."""
+        self.last_accepted = now
+        self.stale = False
+
+    def check(self, now: float, timeout: float) -> bool:
+        """Return true once when the input has just gone stale (``timeout`` [s], 0: off)."""
+        if timeout == 0.0 or self.stale or now - self.last_accepted <= timeout:
+            return False
+        self.stale = True
+        self.episodes += 1
+        return True
+
+
 class Statistics:
     """
     The node's counters across configurations, its warning throttle and diagnostic values.
@@ -238,6 +322,10 @@ class Statistics:
         self.saturations: Dict[str, int] = {}
         self.descriptions = {'accepted': 0, 'rejected': 0}
         self.payloads = {'accepted': 0, 'rejected': 0}  # on the payload topic
+        self.wrenches = {'accepted': 0, 'rejected': 0, 'expired': 0}
+        self.trajectory_drops = dict.fromkeys(TRAJECTORY_DROP_REASONS, 0)
+        self.trajectories = {'received': 0, 'published': 0, 'missing_acceleration': 0,
+                             'saturated_efforts': 0}
         self.received = 0
         self.published = 0
         self._log_after = 0.0  # monotonic time from which the next warning may be logged
@@ -294,6 +382,13 @@ class Statistics:
         return self._warning(f'dropped {reason}', lambda: (
             f'dropped a joint_states message ({reason}): {detail}'))
 
+    def drop_trajectory(self, reason: str, detail: str) -> Optional[str]:
+        """Count a dropped trajectory; return the warning to log, or None while throttled."""
+        self.trajectory_drops[reason] += 1
+        self.period['dropped'] += 1
+        return self._warning(f'dropped trajectories {reason}', lambda: (
+            f'dropped a joint_trajectory message ({reason}): {detail}'))
+
     def reset(self, reason: str) -> Optional[str]:
         """Count a differentiation restart (a stamp fault); return the warning, if due."""
         self.resets[reason] += 1
@@ -312,13 +407,16 @@ class Statistics:
             f'efforts saturated at the effort limits: {", ".join(joints)}'))
 
     def report(self, model: Optional[RobotModel], options: Mapping[str, Any],
-               gap_limit: Optional[float] = None):
+               gap_limit: Optional[float] = None, stale: bool = False,
+               wrench: Optional[TipWrench] = None):
         """
         Return the diagnostics of the period that ends now, and start a new period.
 
         :param model: the model in use (None: none yet).
         :param options: the node options in use.
         :param gap_limit: the differentiator's gap limit in use [s] (None: none).
+        :param stale: whether the joint states are stale (``input_timeout``).
+        :param wrench: the tip wrench in force (None: none).
         :return: ``(level, message, values)``: :data:`OK`, :data:`WARN` or :data:`ERROR`, a
             summary, and (key, value) string pairs.
         """
@@ -330,6 +428,10 @@ class Statistics:
         mean_us = period['compute_ns'] / published / 1e3 if published else 0.0
         if model is None:
             level, message = ERROR, 'no robot model yet (waiting for robot_description)'
+        elif stale:
+            level = ERROR
+            message = (f'stale input: no joint_states accepted for more than '
+                       f'{options["input_timeout"]:g} s')
         elif period['dropped'] or period['saturated']:
             level = WARN
             message = (f'{period["dropped"]} inputs dropped, {period["saturated"]} outputs '
@@ -362,6 +464,13 @@ class Statistics:
         values += [('payload.mass', '0' if payload is None else f'{payload.mass:.6g}'),
                    ('payload.frame', '' if payload is None else payload.frame)]
         values += [(f'payload_topic.{key}', str(count)) for key, count in self.payloads.items()]
+        values += [('tip_wrench', 'none' if wrench is None else
+                    f'{np.round(wrench.wrench, 6).tolist()} in {wrench.frame or "tip"} axes')]
+        values += [(f'tip_wrench.{key}', str(count)) for key, count in self.wrenches.items()]
+        values += [(f'trajectories.{key}', str(count))
+                   for key, count in self.trajectories.items()]
+        values += [(f'trajectory_dropped.{reason}', str(count))
+                   for reason, count in self.trajectory_drops.items()]
         if options['model_source'] == 'robot_description':
             values += [(f'robot_description.{key}', str(count))
                        for key, count in self.descriptions.items()]

@@ -13,15 +13,18 @@
 # limitations under the License.
 
 """
-The inverse_dynamics ROS 2 node: sensor_msgs/JointState in, joint efforts out.
+The inverse_dynamics ROS 2 node: joint states and planned trajectories in, joint efforts out.
 
 Wiring only. ROS parameters -> :func:`inverse_dynamics.configuration.configure` (validated as a
 whole) -> a :class:`~inverse_dynamics.joint_step.JointStep` that computes tau = M(q) qdd +
-C(q, qd) qd + g(q) for every accepted ``joint_states`` message (event driven, no timer) into
-the reused output messages ``joint_torques`` (sensor_msgs/JointState, the input's header) and
-``effort_commands`` (std_msgs/Float64MultiArray, model joint order). Drops, resets and
-saturations are counted by :class:`~inverse_dynamics.joint_step.Statistics` and reported on
-``/diagnostics``. Units: rad, m, s, N m, N.
+C(q, qd) qd + g(q) + tau_f (+ J^T w of a commanded tip wrench) for every accepted
+``joint_states`` message into the reused output messages ``joint_torques``
+(sensor_msgs/JointState, the input's header) and ``effort_commands``
+(std_msgs/Float64MultiArray, model joint order), and a
+:class:`~inverse_dynamics.trajectory_step.TrajectoryStep` that fills the efforts of every
+``joint_trajectory`` and republishes it on ``joint_trajectory_with_effort``. Counters,
+warnings and ``/diagnostics`` values come from :class:`~inverse_dynamics.joint_step.
+Statistics`. Units: rad, m, s, N m, N.
 
 With :mod:`inverse_dynamics.testing`, the only module of the package that imports rclpy and
 message packages.
@@ -32,19 +35,21 @@ import signal
 import sys
 import threading
 import time
-from typing import Dict, Optional
+from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import InertiaStamped
+from geometry_msgs.msg import InertiaStamped, WrenchStamped
 from inverse_dynamics.configuration import (
-    check_options, configure, describe_model_parameter, payload_parameters, plain,
-    startup_values)
+    change_notes, changed_configuration, check_options, configure, describe_model_parameter,
+    payload_parameters, plain, startup_values)
 from inverse_dynamics.dynamics import compile_kernels, COMPILING_MESSAGE, kernels_cached
-from inverse_dynamics.joint_step import JointStep, next_differentiator, Statistics
-from inverse_dynamics.model import ConfigError, model_warnings, RobotModel
+from inverse_dynamics.joint_step import (
+    InputWatchdog, JointStep, next_differentiator, Statistics, TipWrench)
+from inverse_dynamics.model import ConfigError, RobotModel
 from inverse_dynamics.options import NODE_OPTIONS
 from inverse_dynamics.params_file import (
     NODE_NAME, parameter_file_arguments, read_parameters_file)
+from inverse_dynamics.trajectory_step import TrajectoryStep
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.exceptions import (
@@ -62,6 +67,7 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, String
+from trajectory_msgs.msg import JointTrajectory
 
 # Best effort, so reliable and best-effort publishers both connect (the sensor-data profile),
 # but 100 deep: at 1 kHz a 100 ms stall of this process loses nothing (depth 5 lost 0.5% in the
@@ -71,7 +77,12 @@ INPUT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT,
                        durability=DurabilityPolicy.VOLATILE)
 OUTPUT_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+TRAJECTORY_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+COMMAND_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)  # tip_wrench
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SPIN_TIMEOUT = 0.1  # [s] longest wait of the executor loop before it checks for shutdown
+_ACK_TIMEOUT = 1.0  # [s] a last zero command waits this long for its subscribers at exit
 _RCLError = rclpy_implementation.RCLError
 _DECLARE_ERRORS = (TypeError, ValueError, InvalidParameterException,
                    InvalidParameterTypeException, InvalidParameterValueException)
@@ -85,7 +96,7 @@ def _float_buffer(size: int) -> array.array:
 
 
 class InverseDynamicsNode(Node):
-    """Publish joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) for every JointState."""
+    """Publish joint efforts for every JointState, and fill them into planned trajectories."""
 
     def __init__(self, *, parameter_files=(), **kwargs):
         """
@@ -114,11 +125,13 @@ class InverseDynamicsNode(Node):
         self._statistics = Statistics()
         self._logged_warnings = set()
         self._description = None
-        self._step = None
+        self._step = self._trajectory_step = None
         self._differentiator = None
         self._configuration = None
         self._pending = None
-        self._diagnostics_timer = None
+        self._periodic = {}
+        self._wrench = TipWrench()
+        self._watchdog = InputWatchdog(time.monotonic())
 
         overrides = {name: parameter.value
                      for name, parameter in self._parameter_overrides.items()}
@@ -143,24 +156,23 @@ class InverseDynamicsNode(Node):
         self._source = self._name
 
         overridable = QoSOverridingOptions.with_default_policies()
-        self._torques_publisher = self.create_publisher(
-            JointState, 'joint_torques', OUTPUT_QOS, qos_overriding_options=overridable)
-        self._commands_publisher = self.create_publisher(
-            Float64MultiArray, 'effort_commands', OUTPUT_QOS, qos_overriding_options=overridable)
-        self._diagnostics_publisher = self.create_publisher(
-            DiagnosticArray, '/diagnostics', QoSProfile(
-                depth=10, reliability=ReliabilityPolicy.RELIABLE))
-        self._joint_states = self.create_subscription(
-            JointState, 'joint_states', self._on_joint_state, INPUT_QOS,
-            qos_overriding_options=overridable)
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        publish, subscribe = self.create_publisher, self.create_subscription
+        self._torques_publisher = publish(JointState, 'joint_torques', OUTPUT_QOS,
+                                          qos_overriding_options=overridable)
+        self._commands_publisher = publish(Float64MultiArray, 'effort_commands', OUTPUT_QOS,
+                                           qos_overriding_options=overridable)
+        self._trajectory_publisher = publish(JointTrajectory, 'joint_trajectory_with_effort',
+                                             TRAJECTORY_QOS)
+        self._diagnostics_publisher = publish(DiagnosticArray, '/diagnostics', QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self._joint_states = subscribe(JointState, 'joint_states', self._on_joint_state,
+                                       INPUT_QOS, qos_overriding_options=overridable)
+        subscribe(JointTrajectory, 'joint_trajectory', self._on_trajectory, TRAJECTORY_QOS)
+        subscribe(WrenchStamped, 'tip_wrench', self._on_tip_wrench, COMMAND_QOS)
+        subscribe(InertiaStamped, 'payload', self._on_payload, LATCHED_QOS)
         if configuration.options['model_source'] == 'robot_description':
-            self._description_subscription = self.create_subscription(
-                String, 'robot_description', self._on_robot_description, latched)
-        self._payload_subscription = self.create_subscription(
-            InertiaStamped, 'payload', self._on_payload, latched)
-        self._restart_diagnostics_timer(configuration.options['diagnostics_period'])
+            subscribe(String, 'robot_description', self._on_robot_description, LATCHED_QOS)
+        self._restart_timers(None, configuration.options)
 
         self._float_options = frozenset(
             option.name for option in NODE_OPTIONS if isinstance(option.default, float))
@@ -197,21 +209,18 @@ class InverseDynamicsNode(Node):
     def _install(self, configuration):
         """Make ``configuration`` the one the next message uses (callbacks run one at a time)."""
         old = self._configuration
-        options = configuration.options
-        model = configuration.model
-        if model is not None:
-            for warning in model_warnings(model):
-                if warning not in self._logged_warnings:
-                    self._logged_warnings.add(warning)
-                    self._logger.warning(warning)
-            if old is None or old.model is None or old.model.joint_names != model.joint_names:
-                self._logger.info(f'model from {model.source}: {model.dof} joints '
-                                  f'({", ".join(model.joint_names)})')
+        options, model = configuration.options, configuration.model
+        information, warnings = change_notes(old, configuration, self._logged_warnings)
+        for line in warnings:
+            self._logger.warning(line)
+        for line in information:
+            self._logger.info(line)
         self._differentiator = next_differentiator(self._differentiator, old, configuration)
         self._configuration = configuration
         self._step = None if model is None else self._make_step(model, options)
-        if old is not None and old.options['diagnostics_period'] != options['diagnostics_period']:
-            self._restart_diagnostics_timer(options['diagnostics_period'])
+        self._trajectory_step = None if model is None else TrajectoryStep(model, options)
+        if old is not None:
+            self._restart_timers(old.options, options)
 
     def _make_step(self, model: RobotModel, options) -> JointStep:
         # The messages are published again and again; the step writes straight into their
@@ -237,27 +246,12 @@ class InverseDynamicsNode(Node):
                 for parameter in parameters]
 
     def _validate_parameters(self, parameters) -> SetParametersResult:
-        values = self._current_values()
-        self._pending = None
-        if not any(parameter.name in values for parameter in parameters):
-            return SetParametersResult(successful=True)  # ROS's own parameters (use_sim_time)
-        for parameter in parameters:
-            if parameter.name not in values:
-                continue
-            if parameter.type_ == Parameter.Type.NOT_SET:
-                return SetParametersResult(
-                    successful=False, reason=f'{parameter.name}: cannot be deleted')
-            values[parameter.name] = plain(parameter.value)
-        try:
-            configuration = configure(values, self._model_names, self._source,
-                                      self._description)
-        except ValueError as error:  # ConfigError, or an option's ValueError
-            return SetParametersResult(successful=False, reason=str(error))
-        except Exception as error:  # a value nobody foresaw must not take the node down
-            return SetParametersResult(successful=False,
-                                       reason=f'{type(error).__name__}: {error}')
-        self._pending = (parameters, configuration)
-        return SetParametersResult(successful=True)
+        changes = [(parameter.name, None if parameter.type_ == Parameter.Type.NOT_SET
+                    else parameter.value) for parameter in parameters]
+        configuration, reason = changed_configuration(
+            self._current_values(), changes, self._model_names, self._source, self._description)
+        self._pending = None if configuration is None else (parameters, configuration)
+        return SetParametersResult(successful=reason is None, reason=reason or '')
 
     def _apply_parameters(self, parameters):
         pending, self._pending = self._pending, None
@@ -313,32 +307,108 @@ class InverseDynamicsNode(Node):
             self._warn(statistics.drop('no_model',
                                        'no robot model yet (waiting for robot_description)'))
             return
+        options = self._configuration.options
+        wrench = self._wrench_in_force(options)
         try:
-            problem = step.compute(message, self._differentiator)
+            problem = step.compute(message, self._differentiator, wrench)
         except Exception as error:  # a bug must not take the control loop down
             problem = ('internal_error', f'{type(error).__name__}: {error}')
         if problem is not None:
-            warning = statistics.drop(*problem)
-            if warning is not None:
-                log = self._logger.error if problem[0] == 'internal_error' else \
-                    self._logger.warning
-                log(warning)
+            self._log_drop(problem[0], statistics.drop(*problem))
             return
+        self._watchdog.accepted(time.monotonic())
         if step.reset is not None:
             self._warn(statistics.reset(step.reset))
         if step.saturated is not None:
             self._warn(statistics.saturate(step.joint_names, step.saturated))
+        if not options['enabled']:
+            return
         torques = self._torques
         torques.header = message.header
         elapsed = time.perf_counter_ns() - start
+        if self._publish_efforts():
+            statistics.published_one(elapsed)
+
+    def _wrench_in_force(self, options) -> Optional[TipWrench]:
+        wrench = self._wrench
+        if wrench.received_at is None or not options['include_wrench']:
+            return None
+        if wrench.active(time.monotonic(), options['wrench_timeout']):
+            return wrench
+        wrench.received_at = None
+        self._statistics.wrenches['expired'] += 1
+        self._logger.warning(f'tip wrench expired (not renewed within wrench_timeout '
+                             f'{options["wrench_timeout"]:g} s): no longer added')
+        return None
+
+    def _publish_efforts(self) -> bool:
         try:
-            self._torques_publisher.publish(torques)
+            self._torques_publisher.publish(self._torques)
             self._commands_publisher.publish(self._commands)
         except _RCLError:
             if self.context.ok():
                 raise
-            return  # a signal shut the context down while this message was in flight
-        statistics.published_one(elapsed)
+            return False  # a signal shut the context down while this message was in flight
+        return True
+
+    def _on_trajectory(self, message: JointTrajectory):
+        statistics = self._statistics
+        statistics.trajectories['received'] += 1
+        step = self._trajectory_step
+        try:
+            problem = ('no_model', 'no robot model yet (waiting for robot_description)') \
+                if step is None else step.compute(message)
+        except Exception as error:  # a bug must not take the node down
+            problem = ('internal_error', f'{type(error).__name__}: {error}')
+        if problem is not None:
+            self._log_drop(problem[0], statistics.drop_trajectory(*problem))
+            return
+        statistics.trajectories['missing_acceleration'] += step.missing_acceleration
+        statistics.trajectories['saturated_efforts'] += step.saturated
+        if self._configuration.options['enabled']:
+            self._trajectory_publisher.publish(message)
+            statistics.trajectories['published'] += 1
+
+    def _on_tip_wrench(self, message: WrenchStamped):
+        problem = self._wrench.take(self._configuration.model, message, time.monotonic())
+        self._statistics.wrenches['rejected' if problem else 'accepted'] += 1
+        if problem:
+            self._logger.error(f'tip_wrench rejected (keeping the previous one): {problem}')
+
+    def _check_input(self):
+        options = self._configuration.options
+        if not self._watchdog.check(time.monotonic(), options['input_timeout']):
+            return
+        self._logger.error(f'stale input: no joint_states accepted for more than '
+                           f'{options["input_timeout"]:g} s (timeout_action '
+                           f'{options["timeout_action"]})')
+        if options['timeout_action'] == 'zero':
+            self.publish_zero_command()
+
+    def publish_zero_command(self) -> bool:
+        """
+        Publish one zero effort command on ``effort_commands`` and ``joint_torques``.
+
+        What ``timeout_action: zero`` does on a stale input and at shutdown, so that a
+        ``forward_command_controller`` does not hold a stale effort.
+
+        :return: whether it was published (a model exists and ``enabled`` is true).
+        """
+        if self._step is None or not self._configuration.options['enabled']:
+            return False
+        self._step.effort[:] = 0.0
+        self._step.command[:] = 0.0
+        self._torques.header.stamp = self.get_clock().now().to_msg()
+        return self._publish_efforts()
+
+    def wait_for_outputs(self, timeout: float = _ACK_TIMEOUT):
+        """Wait until the subscribers of the effort outputs have what was published."""
+        for publisher in (self._torques_publisher, self._commands_publisher):
+            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout))
+
+    def _log_drop(self, reason: str, warning: Optional[str]):
+        if warning is not None:
+            (self._logger.error if reason == 'internal_error' else self._logger.warning)(warning)
 
     def _warn(self, warning: Optional[str]):
         if warning is not None:
@@ -346,45 +416,44 @@ class InverseDynamicsNode(Node):
 
     # Diagnostics ------------------------------------------------------------------------------
 
-    def _restart_diagnostics_timer(self, period: float):
-        if self._diagnostics_timer is not None:
-            self.destroy_timer(self._diagnostics_timer)
-            self._diagnostics_timer = None
-        if period > 0.0:
-            self._diagnostics_timer = self.create_timer(period, self._publish_diagnostics)
+    def _restart_timers(self, old, options):
+        """Start, stop or retime the diagnostics and input-watchdog timers after a change."""
+        for name, period, callback in (
+                ('diagnostics_period', options['diagnostics_period'], self._publish_diagnostics),
+                ('input_timeout', options['input_timeout'] / 4.0, self._check_input)):
+            if old is not None and old[name] == options[name]:
+                continue
+            if name in self._periodic:
+                self.destroy_timer(self._periodic.pop(name))
+            if period > 0.0:
+                self._periodic[name] = self.create_timer(period, callback)
+        if old is not None and old['input_timeout'] != options['input_timeout']:
+            self._watchdog.accepted(time.monotonic())  # a new timeout counts from now
 
     @property
-    def drop_counts(self) -> Dict[str, int]:
-        """Return the number of dropped joint_states messages per reason (a copy)."""
-        return dict(self._statistics.drops)
-
-    @property
-    def reset_counts(self) -> Dict[str, int]:
-        """Return how often differentiation restarted, per stamp fault (a copy)."""
-        return dict(self._statistics.resets)
-
-    @property
-    def saturation_counts(self) -> Dict[str, int]:
-        """Return per joint how many published messages were saturated (a copy)."""
-        return dict(self._statistics.saturations)
-
-    @property
-    def description_counts(self) -> Dict[str, int]:
-        """Return how many robot_description messages were accepted and rejected (a copy)."""
-        return dict(self._statistics.descriptions)
+    def statistics(self) -> Statistics:
+        """Return the node's live counters and diagnostics values."""
+        return self._statistics
 
     @property
     def model(self) -> Optional[RobotModel]:
         """Return the model in use (None before a robot_description arrived)."""
         return self._configuration.model
 
+    @property
+    def configuration(self):
+        """Return the configuration in use (options and model)."""
+        return self._configuration
+
     def diagnostic_status(self) -> DiagnosticStatus:
         """Return the status of the last period and the totals, and start a new period."""
         configuration = self._configuration
         differentiator = self._differentiator
+        wrench = self._wrench if self._wrench.received_at is not None else None
         level, text, values = self._statistics.report(
             configuration.model, configuration.options,
-            None if differentiator is None else differentiator.gap_limit)
+            None if differentiator is None else differentiator.gap_limit,
+            stale=self._watchdog.stale, wrench=wrench)
         status = DiagnosticStatus()
         status.name = f'{self._name}: inverse dynamics'
         status.hardware_id = (configuration.model.source if configuration.model is not None
@@ -451,21 +520,18 @@ def main(args=None) -> int:
     stop = threading.Event()
     previous = {number: signal.signal(number, lambda *_: stop.set())
                 for number in (signal.SIGINT, signal.SIGTERM)}
+    node = None
     try:
         files = parameter_file_arguments(arguments)
         for path in files:  # before rcl parses them, which would say less
             read_parameters_file(path)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except (ConfigError, _RCLError) as error:
-        print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
-        for number, handler in previous.items():
-            signal.signal(number, handler)
-        return 1
-    node = None
-    try:
         node = InverseDynamicsNode(parameter_files=files)
         spin(node, stop)
-    except ConfigError as error:
+        if (node.context.ok() and node.configuration.options['timeout_action'] == 'zero'
+                and node.publish_zero_command()):
+            node.wait_for_outputs()  # the last command must reach the controller
+    except (ConfigError, _RCLError) as error:
         print(f'inverse_dynamics_node: error: {error}', file=sys.stderr)
         return 1
     except ExternalShutdownException:

@@ -132,6 +132,26 @@ NODE_OPTIONS = (
         "Add the drives' friction viscous qd + coulomb tanh(qd / smoothing_velocity) to the "
         'published efforts.'),
     NodeOption(
+        'include_wrench', True,
+        'Add J^T w of the commanded tip wrench w (topic tip_wrench) to the published efforts.'),
+    NodeOption(
+        'wrench_timeout', 0.5,
+        'A tip wrench not renewed within this time [s] stops counting (0: it never expires).',
+        minimum=0.0),
+    NodeOption(
+        'enabled', True,
+        'Publish efforts (false: publish none, on either path, until it is true again).'),
+    NodeOption(
+        'input_timeout', 0.0,
+        'When no joint_states message has been accepted for this long [s], /diagnostics '
+        'reports ERROR (stale input) and timeout_action applies (0: off).',
+        minimum=0.0, smallest_nonzero=0.01),
+    NodeOption(
+        'timeout_action', 'none',
+        'What a stale input, and a shutdown by SIGINT or SIGTERM, do to the outputs: "none" '
+        '(the last command stands) or "zero" (publish one zero effort command).',
+        choices=('none', 'zero')),
+    NodeOption(
         'diagnostics_period', 1.0,
         'Period [s] of the DiagnosticArray published on /diagnostics, 0.01 to 3600; 0 '
         'disables it.',

@@ -46,6 +46,7 @@ import time
 from typing import Any, Mapping, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -54,6 +55,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
 
 TIMEOUT = 10.0  # [s] for any single wait; an answer takes milliseconds
 _namespaces = itertools.count()
@@ -128,7 +130,14 @@ class RosContext:
 
 
 class Probe:
-    """The test's side of the node's topics: publishes joint_states, records the outputs."""
+    """
+    The test's side of the node's topics: publishes inputs, records every output.
+
+    It publishes ``joint_states``, ``joint_trajectory`` and ``tip_wrench``, and keeps the
+    ``joint_torques``, ``effort_commands``, ``joint_trajectory_with_effort`` and
+    ``/diagnostics`` messages it receives (in :attr:`torques`, :attr:`commands`,
+    :attr:`trajectories`, :attr:`diagnostics`).
+    """
 
     def __init__(self, ros: RosContext, namespace: str = '', reliable_input: bool = True):
         """
@@ -144,10 +153,19 @@ class Probe:
         self.lock = threading.Condition()
         self.torques = []
         self.commands = []
+        self.trajectories = []
         self.diagnostics = []
         reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.publisher = self.node.create_publisher(
             JointState, 'joint_states', reliable if reliable_input else qos_profile_sensor_data)
+        self.trajectory_publisher = self.node.create_publisher(
+            JointTrajectory, 'joint_trajectory', QoSProfile(
+                depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.wrench_publisher = self.node.create_publisher(WrenchStamped, 'tip_wrench', QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.RELIABLE))
+        self._answers = self.node.create_subscription(
+            JointTrajectory, 'joint_trajectory_with_effort', self._keep(self.trajectories),
+            reliable)
         self.node.create_subscription(JointState, 'joint_torques', self._keep(self.torques),
                                       reliable)
         self.node.create_subscription(Float64MultiArray, 'effort_commands',
@@ -184,6 +202,26 @@ class Probe:
                 lambda: len(self.torques) > torques and len(self.commands) > commands, timeout)
             assert answered, 'no answer from the node within the timeout'
             return self.torques[-1], self.commands[-1]
+
+    def exchange_trajectory(self, message: JointTrajectory, timeout: float = TIMEOUT):
+        """
+        Publish one JointTrajectory and return the node's answer, the same with its efforts.
+
+        :param message: the trajectory to send.
+        :param timeout: the longest wait [s].
+        :return: the ``joint_trajectory_with_effort`` message answering it.
+        :raises AssertionError: if no answer arrives in time.
+        """
+        assert wait_for(lambda: self.trajectory_publisher.get_subscription_count() > 0
+                        and self.node.count_publishers(self._answers.topic_name) > 0,
+                        timeout), 'the node is not on the trajectory topics'
+        with self.lock:
+            count = len(self.trajectories)
+        self.trajectory_publisher.publish(message)
+        with self.lock:
+            answered = self.lock.wait_for(lambda: len(self.trajectories) > count, timeout)
+            assert answered, 'no trajectory answer from the node within the timeout'
+            return self.trajectories[-1]
 
     def connect(self, message: JointState, timeout: float = TIMEOUT):
         """

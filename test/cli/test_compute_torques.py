@@ -162,3 +162,35 @@ def test_friction_armature_and_payload_of_the_robot_file(tmp_path):
                                           abs=1e-12)
     assert output['M'][0][0] == pytest.approx(mass_matrix(model, q)[0, 0], abs=1e-12)
     assert model.payload.mass == 1.0
+
+
+def test_wrench_and_jacobian():
+    from inverse_dynamics import inverse_dynamics, load_model
+    from inverse_dynamics.dynamics import tip_jacobian
+
+    model = load_model(seed_case.SEED_FILE)
+    wrench = '--wrench=1.5,-2,0.5,0.1,0,-0.2'
+    for frame in ('tip', 'base'):
+        result = run('--params-file', SEED, POSITION, VELOCITY, ACCELERATION, wrench,
+                     '--wrench-frame', frame, '--jacobian', '--json')
+        assert result.returncode == 0, result.stderr
+        output = json.loads(result.stdout)
+        jacobian = tip_jacobian(model, seed_case.Q, frame)
+        np.testing.assert_allclose(output['jacobian'], jacobian, rtol=0, atol=1e-15)
+        w = np.array([1.5, -2, 0.5, 0.1, 0, -0.2])
+        np.testing.assert_allclose(output['wrench_efforts'], jacobian.T @ w, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(output['tau'], inverse_dynamics(
+            model, seed_case.Q, seed_case.QD, seed_case.QDD) + jacobian.T @ w, rtol=0,
+            atol=1e-12)
+    text = run('--params-file', SEED, POSITION, '--wrench', '-1,0,0,0,0,0', '--jacobian')
+    assert text.returncode == 0, text.stderr
+    lines = text.stdout.splitlines()
+    assert lines[lines.index('J =') + 1].startswith('[[')
+    assert any(line.startswith('J^T w = ') for line in lines)
+
+
+def test_a_wrench_of_the_wrong_length_says_what_it_takes():
+    result = run('--params-file', SEED, POSITION, '--wrench=1,2,3')
+    assert result.returncode == 1
+    assert result.stderr.strip() == ('compute_torques: error: --wrench: expected 6 values (fx, '
+                                     "fy, fz [N], tx, ty, tz [N m]), got 3: '1,2,3'")

@@ -64,3 +64,19 @@ def make_node(ros):
     for node, probe in created:
         probe.destroy()
         ros.remove(node)
+
+
+@pytest.fixture
+def node_process(tmp_path):
+    """Yield a factory that starts ``inverse_dynamics_node`` processes, killed at the end."""
+    from node_support import NodeProcess
+
+    started = []
+
+    def start(*ros_arguments):
+        started.append(NodeProcess(tmp_path, *ros_arguments))
+        return started[-1]
+
+    yield start
+    for process in started:
+        process.stop()

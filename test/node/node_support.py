@@ -12,12 +12,21 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Messages and checks shared by the node tests: JointStates of the seed robot, answers."""
+"""Messages, checks and processes shared by the node tests (the seed robot's JointStates)."""
+
+import os
+from pathlib import Path
+import subprocess
 
 from inverse_dynamics import load_model, load_parameters_file
+from inverse_dynamics.testing import unique_namespace
 import numpy as np
 from seed_case import Q, QD, SEED_FILE
+from support import console_script
 
+START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
+NODE_TOPICS = ('joint_states', 'joint_torques', 'effort_commands', 'joint_trajectory',
+               'joint_trajectory_with_effort', 'tip_wrench', 'payload')
 SEED = load_parameters_file(SEED_FILE)
 SEED_MODEL = load_model(SEED_FILE)
 JOINTS = SEED_MODEL.joint_names
@@ -62,3 +71,39 @@ def assert_answer(answer, expected, q=Q, qd=QD, stamp_ns=None, tolerance=1e-9):
     if stamp_ns is not None:
         stamp = torques.header.stamp
         assert stamp.sec * 10**9 + stamp.nanosec == stamp_ns
+
+
+class NodeProcess:
+    """
+    ``inverse_dynamics_node`` in a subprocess, its output in files.
+
+    Its topics are remapped into a namespace of this test alone; the node keeps its name and
+    namespace (the shipped files' ``/**`` key would reach it anyway).
+    """
+
+    def __init__(self, tmp_path: Path, *ros_arguments: str):
+        self.namespace = unique_namespace()
+        self.stdout_path = tmp_path / 'stdout.txt'
+        self.stderr_path = tmp_path / 'stderr.txt'
+        remaps = []
+        for topic in NODE_TOPICS:
+            remaps += ['-r', f'{topic}:={self.namespace}/{topic}']
+        command = [console_script('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
+        with open(self.stdout_path, 'wb') as stdout, open(self.stderr_path, 'wb') as stderr:
+            # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID
+            # (node/conftest.py).
+            self.process = subprocess.Popen(command, stdout=stdout, stderr=stderr,
+                                            env=dict(os.environ))
+
+    def wait(self, timeout: float = START_TIMEOUT) -> int:
+        return self.process.wait(timeout)
+
+    @property
+    def output(self) -> str:
+        return (self.stdout_path.read_text(errors='replace')
+                + self.stderr_path.read_text(errors='replace'))
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.kill()
+            self.process.wait(START_TIMEOUT)

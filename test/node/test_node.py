@@ -40,11 +40,11 @@ def test_seed_state_with_zero_acceleration_gives_the_seed_numbers(make_node):
     assert_answer(answer, expected, stamp_ns=1_234_567_890)
     np.testing.assert_allclose(answer[0].effort, SEED_C_QD_PLUS_G, rtol=0, atol=1e-8)
     assert answer[0].header.frame_id == 'base'
-    assert sum(node.drop_counts.values()) == 0
+    assert sum(dict(node.statistics.drops).values()) == 0
     # Nothing is differentiated, so repeated stamps (connect resends) are no stamp faults.
     answer = probe.exchange(joint_state(stamp_ns=1_234_567_890))
     assert_answer(answer, expected, stamp_ns=1_234_567_890)
-    assert sum(node.reset_counts.values()) == 0
+    assert sum(dict(node.statistics.resets).values()) == 0
 
 
 def test_differentiated_acceleration_equals_the_core(make_node):
@@ -140,12 +140,13 @@ def test_bad_message_is_dropped_and_counted(make_node, case):
     change, reason = BAD_MESSAGES[case]
     node, probe = make_node(SEED)
     probe.connect(joint_state(stamp_ns=3_000_000_000))
-    before = node.drop_counts
+    before = dict(node.statistics.drops)
     bad = joint_state(stamp_ns=3_001_000_000)
     change(bad)
     probe.publisher.publish(bad)
-    assert wait_for(lambda: node.drop_counts[reason] == before[reason] + 1), node.drop_counts
-    assert sum(node.drop_counts.values()) == sum(before.values()) + 1
+    drops = node.statistics.drops
+    assert wait_for(lambda: drops[reason] == before[reason] + 1), drops
+    assert sum(dict(node.statistics.drops).values()) == sum(before.values()) + 1
     # The drop did not touch the differentiation: the next good message differences against
     # the last accepted one (3.000 s), and it is the only message answered since.
     published = probe.counts()
@@ -160,7 +161,7 @@ def test_non_finite_values_of_unrelated_joints_are_ignored(make_node):
     node, probe = make_node(seed_parameters(acceleration_source='zero'))
     answer = probe.connect(joint_state(extra=(float('nan'), float('inf'))))
     assert_answer(answer, SEED_C_QD_PLUS_G, tolerance=1e-8)
-    assert sum(node.drop_counts.values()) == 0
+    assert sum(dict(node.statistics.drops).values()) == 0
 
 
 def _set_parameters_over_dds(probe, namespace, parameters):
@@ -288,9 +289,9 @@ def test_effort_limits_saturate_and_count(make_node):
     expected[0] = 5.0
     np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=1e-8)
     np.testing.assert_allclose(commands.data, expected, rtol=0, atol=1e-8)
-    assert node.saturation_counts.get('joint1', 0) >= 1
-    assert 'joint2' not in node.saturation_counts
-    count = node.saturation_counts['joint1']
+    assert dict(node.statistics.saturations).get('joint1', 0) >= 1
+    assert 'joint2' not in dict(node.statistics.saturations)
+    count = dict(node.statistics.saturations)['joint1']
     assert node.set_parameters([Parameter('gravity', value=[0.0, 9.81, 0.0])])[0].successful
     torques, _ = probe.exchange(joint_state())
     flipped = inverse_dynamics(model_from_node_parameters(seed_parameters(
@@ -298,7 +299,7 @@ def test_effort_limits_saturate_and_count(make_node):
     assert flipped[0] < -5.0
     assert torques.effort[0] == -5.0
     np.testing.assert_allclose(torques.effort[1:], flipped[1:], rtol=0, atol=1e-9)
-    assert node.saturation_counts['joint1'] == count + 1
+    assert dict(node.statistics.saturations)['joint1'] == count + 1
 
 
 def test_diagnostics_report_rates_times_drops_and_modes(make_node):
@@ -309,7 +310,7 @@ def test_diagnostics_report_rates_times_drops_and_modes(make_node):
     bad = joint_state()
     _without('joint6')(bad)
     probe.publisher.publish(bad)
-    assert wait_for(lambda: node.drop_counts['missing_joint'] == 1)
+    assert wait_for(lambda: dict(node.statistics.drops)['missing_joint'] == 1)
     name = f'{node.get_namespace()}/inverse_dynamics: inverse dynamics'
 
     def report():
@@ -392,11 +393,11 @@ def test_non_finite_differentiated_velocity_is_dropped_even_without_coriolis(mak
     huge = Q.copy()
     huge[0] = 1e308
     probe.connect(joint_state(q=huge, qd=None, stamp_ns=7_000_000_000))
-    before = node.drop_counts['non_finite']
+    before = dict(node.statistics.drops)['non_finite']
     torques, commands = probe.counts()
     huge[0] = -1e308
     probe.publisher.publish(joint_state(q=huge, qd=None, stamp_ns=7_001_000_000))
-    assert wait_for(lambda: node.drop_counts['non_finite'] == before + 1)
+    assert wait_for(lambda: dict(node.statistics.drops)['non_finite'] == before + 1)
     assert probe.counts() == (torques, commands)
     answer = probe.exchange(joint_state(q=Q, qd=None, stamp_ns=9_000_000_000))
     assert np.all(np.isfinite(answer[0].velocity))
@@ -474,7 +475,7 @@ def test_a_10_hz_source_with_jittered_stamps_is_differentiated(make_node):
         assert np.abs(qdd).max() > 0.05
         assert_answer(answers[k], inverse_dynamics(SEED_MODEL, Q, velocities[k], qdd),
                       qd=velocities[k])
-    assert node.reset_counts == {'backwards': 0, 'repeated': 0, 'gap': 0}
+    assert dict(node.statistics.resets) == {'backwards': 0, 'repeated': 0, 'gap': 0}
 
 
 @pytest.mark.parametrize('stream, reason', [
@@ -489,7 +490,7 @@ def test_a_source_with_real_gaps_or_no_stamps_raises_warn(make_node, stream, rea
     node, probe = make_node(seed_parameters(diagnostics_period=3600.0))
     node.diagnostic_status()  # start a period now
     _jittered_stream(probe, 30, **stream)
-    assert node.reset_counts[reason] >= 9
+    assert dict(node.statistics.resets)[reason] >= 9
     status = node.diagnostic_status()
     assert status.level == DiagnosticStatus.WARN
     assert status.message.startswith('differentiation restarted on ')

@@ -37,10 +37,11 @@ def _stream(node, probe, count, with_velocity):
         if k == 0:
             # connect() may resend the first message (a repeated stamp, counted as a reset)
             answers.append(probe.connect(message))
-            baseline = node.reset_counts
+            baseline = dict(node.statistics.resets)
         else:
             answers.append(probe.exchange(message))
-    resets = {reason: count - baseline[reason] for reason, count in node.reset_counts.items()}
+    resets = {reason: count - baseline[reason]
+              for reason, count in node.statistics.resets.items()}
     return answers, samples, resets
 
 
@@ -117,9 +118,9 @@ def test_stamp_faults_restart_differentiation(make_node):
             # connect() may resend it: repeated stamps that are not part of the sequence
             torques, _ = probe.connect(message)
         else:
-            before = node.reset_counts
+            before = dict(node.statistics.resets)
             torques, _ = probe.exchange(message)
-            after = node.reset_counts
+            after = dict(node.statistics.resets)
             if reason is None:
                 assert after == before
             else:

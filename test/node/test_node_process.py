@@ -14,71 +14,18 @@
 
 """The installed console script as a separate process, driven over DDS; exit codes and errors."""
 
-import os
 from pathlib import Path
 import signal
-import subprocess
 
 from inverse_dynamics import inverse_dynamics, load_model
-from inverse_dynamics.testing import Probe, unique_namespace
-from node_support import joint_state
+from inverse_dynamics.testing import Probe
+from node_support import joint_state, START_TIMEOUT
 import numpy as np
 import pytest
 from seed_case import C_QD_PLUS_G as SEED_C_QD_PLUS_G, CONFIG, Q, QD
-from support import console_script
 import yaml
 
 pytestmark = pytest.mark.dds
-START_TIMEOUT = 30.0  # [s] process start-up on a busy machine (a normal start takes ~1 s)
-
-
-class NodeProcess:
-    """
-    ``inverse_dynamics_node`` in a subprocess, its output in files.
-
-    Its topics are remapped into a namespace of this test alone; the node keeps its name and
-    namespace (the shipped files' ``/**`` key would reach it anyway).
-    """
-
-    def __init__(self, tmp_path: Path, *ros_arguments: str):
-        self.namespace = unique_namespace()
-        self.stdout_path = tmp_path / 'stdout.txt'
-        self.stderr_path = tmp_path / 'stderr.txt'
-        remaps = []
-        for topic in ('joint_states', 'joint_torques', 'effort_commands'):
-            remaps += ['-r', f'{topic}:={self.namespace}/{topic}']
-        command = [console_script('inverse_dynamics_node'), '--ros-args', *remaps, *ros_arguments]
-        with open(self.stdout_path, 'wb') as stdout, open(self.stderr_path, 'wb') as stderr:
-            # The environment carries ROS_AUTOMATIC_DISCOVERY_RANGE and ROS_DOMAIN_ID
-            # (node/conftest.py).
-            self.process = subprocess.Popen(command, stdout=stdout, stderr=stderr,
-                                            env=dict(os.environ))
-
-    def wait(self, timeout: float = START_TIMEOUT) -> int:
-        return self.process.wait(timeout)
-
-    @property
-    def output(self) -> str:
-        return (self.stdout_path.read_text(errors='replace')
-                + self.stderr_path.read_text(errors='replace'))
-
-    def stop(self):
-        if self.process.poll() is None:
-            self.process.kill()
-            self.process.wait(START_TIMEOUT)
-
-
-@pytest.fixture
-def node_process(tmp_path):
-    started = []
-
-    def start(*ros_arguments):
-        started.append(NodeProcess(tmp_path, *ros_arguments))
-        return started[-1]
-
-    yield start
-    for process in started:
-        process.stop()
 
 
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM],

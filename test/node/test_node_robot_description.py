@@ -129,7 +129,7 @@ def test_robot_description_model_replaces_and_keeps(make_node):
     # Before any description: dropped and counted as no_model, nothing published.
     assert wait_for(lambda: probe.publisher.get_subscription_count() > 0)
     assert wait_for(lambda: probe.publisher.publish(joint_state())
-                    or node.drop_counts['no_model'] >= 1)
+                    or dict(node.statistics.drops)['no_model'] >= 1)
     assert probe.counts() == (0, 0)
 
     publish = description_publisher(probe)
@@ -145,7 +145,7 @@ def test_robot_description_model_replaces_and_keeps(make_node):
 
     # A new description replaces the model.
     publish(arm(upper_mass=3.0))
-    assert wait_for(lambda: node.description_counts['accepted'] == 2)
+    assert wait_for(lambda: dict(node.statistics.descriptions)['accepted'] == 2)
     heavier = model_from_urdf(arm(3.0), None, None, gravity=GRAVITY, source='robot_description')
     torques, _ = probe.exchange(joint_state())
     np.testing.assert_allclose(torques.effort, expected_efforts(heavier), rtol=0, atol=1e-9)
@@ -153,9 +153,9 @@ def test_robot_description_model_replaces_and_keeps(make_node):
 
     # An invalid one is rejected and the model stays.
     for bad in ('<robot name="broken"><link name="a"/>', arm(upper_mass=-1.0)):
-        rejected = node.description_counts['rejected']
+        rejected = dict(node.statistics.descriptions)['rejected']
         publish(bad)
-        assert wait_for(lambda: node.description_counts['rejected'] == rejected + 1)
+        assert wait_for(lambda: dict(node.statistics.descriptions)['rejected'] == rejected + 1)
         torques, _ = probe.exchange(joint_state())
         np.testing.assert_allclose(torques.effort, expected_efforts(heavier), rtol=0,
                                    atol=1e-9)
