@@ -13,13 +13,18 @@
 # limitations under the License.
 
 """
-Run every benchmark (``make bench``): compute vs Pinocchio, then the node vs a null relay.
+Run every benchmark (``make bench``): compute, the node end to end, trajectories.
+
+Compute side by side with Pinocchio, the node vs a null relay, and planned trajectories
+through the node vs a trajectory relay.
 
 Prints the machine, one table per benchmark, and as its very last line ``BENCH_JSON {...}``
 with the headline figures and their targets' keys (tau_ratio_vs_pinocchio,
-mcg_ratio_vs_pinocchio, e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay,
-cpu_ratio_vs_relay, rss_growth_mb, ...). Absolute times move between runs on a shared machine;
-the ratios, measured side by side in one run, are the figures to compare.
+tau_actuated_ratio_vs_plain, tau_actuated_ratio_vs_pinocchio, mcg_ratio_vs_pinocchio,
+e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay, cpu_ratio_vs_relay,
+rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point, ...).
+Absolute times move between runs on a shared machine; the ratios, measured side by side in
+one run, are the figures to compare.
 
 Run: ``python benchmarks/run_all.py [--duration 30] [--compute-rounds 25]``.
 """
@@ -40,6 +45,7 @@ os.environ['ROS_DOMAIN_ID'] = '31'
 
 import bench_compute  # noqa: E402 - after the environment above
 import bench_node  # noqa: E402
+import bench_trajectory  # noqa: E402
 
 TARGETS = {
     'tau_ratio_vs_pinocchio': 10.0,
@@ -51,6 +57,7 @@ TARGETS = {
     'e2e_p99_ratio_vs_relay': 1.5,
     'cpu_ratio_vs_relay': 1.3,
     'rss_growth_mb': 5.0,
+    'trajectory_p50_ratio_vs_relay': 1.5,
 }
 
 
@@ -153,6 +160,8 @@ def main(argv=None):
                         help='relay/node alternations the 1 kHz time is split into')
     parser.add_argument('--sweep-duration', type=float, default=3.0)
     parser.add_argument('--executor-duration', type=float, default=5.0)
+    parser.add_argument('--trajectories', type=int, default=40,
+                        help='1000-point trajectories per segment and target')
     parser.add_argument('--driver-executor', choices=bench_node.EXECUTOR_KINDS,
                         default='events_once')
     parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS,
@@ -183,9 +192,13 @@ def main(argv=None):
                           relay_executor=arguments.relay_executor, log=log)
     node_load = machine_load(counters, cpu_counters())
     print(bench_node.format_table(node))
+    print('\n== trajectories over DDS: the node vs a trajectory relay ==', flush=True)
+    trajectory = bench_trajectory.run(arguments.trajectories, log=log)
+    print(bench_trajectory.format_table(trajectory))
 
     summary = dict(compute['summary'])
     summary.update(node['summary'])
+    summary.update(trajectory['summary'])
     summary['machine_cores'] = os.cpu_count()
     summary['load_average_start'] = about['load_average']
     summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())
