@@ -496,3 +496,15 @@ def test_a_source_with_real_gaps_or_no_stamps_raises_warn(make_node, stream, rea
     assert status.message.startswith('differentiation restarted on ')
     assert 'check the header stamps' in status.message
     assert node.diagnostic_status().level == DiagnosticStatus.OK  # a quiet period is fine
+
+
+def test_example_trajectory_controller_takes_position_and_effort():
+    import yaml
+
+    document = yaml.safe_load((CONFIG / 'joint_trajectory_controller.yaml').read_text())
+    controllers = document['controller_manager']['ros__parameters']
+    assert controllers['joint_trajectory_controller']['type'] == \
+        'joint_trajectory_controller/JointTrajectoryController'
+    controller = document['joint_trajectory_controller']['ros__parameters']
+    assert controller['command_interfaces'] == ['position', 'effort']
+    assert set(controller['joints']) == set(JOINTS)
