@@ -20,6 +20,11 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- for the offline tools only: torque_profile, identify_dynamics, the symbolic derivation -->
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-sympy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -32,6 +32,8 @@ setup(
     # rclpy and the message packages come from ROS (apt or the ros-jazzy-* wheels); they are
     # imported by the node only, so the core and the command-line tools work without them.
     install_requires=['setuptools', 'numpy', 'numba', 'PyYAML'],
+    # The offline tools' libraries: bags, plots, the closed form, the identification.
+    extras_require={'offline': ['rosbags', 'matplotlib', 'sympy', 'scipy']},
     zip_safe=True,
     maintainer='inverse_dynamics maintainers',
     maintainer_email='maintainers@inverse-dynamics.invalid',
