@@ -160,9 +160,16 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
     n = q.shape[0]
     rot = np.empty((n, 3, 3))
     pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    _rnea_at(packed, gravity, rot, pos, qd, qdd, tau)
+
+
+@njit(**_JIT)
+def _rnea_at(packed, gravity, rot, pos, qd, qdd, tau):
+    """The RNEA with the frames at q already computed (rot, pos from _frames)."""
+    n = qd.shape[0]
     force = np.empty((n, 3))
     torque = np.empty((n, 3))
-    _frames(packed, q, rot, pos)
     wx = wy = wz = 0.0
     ax = ay = az = 0.0
     lx, ly, lz = -gravity[0], -gravity[1], -gravity[2]
@@ -426,6 +433,23 @@ def _mass_and_coriolis(packed, q, qd, mass, coriolis):
         for j in range(n):
             coriolis[i, j] = 0.5 * (
                 mass_dot[i, j] + momentum_jacobian[i, j] - momentum_jacobian[j, i])
+
+
+@njit(cache=True, nogil=True)
+def _terms_batch(packed, gravity, q, qd, qdd, inertial, coriolis, weight, friction):
+    """Write the four terms of tau per sample: M qdd, C qd, g, tau_f (frames computed once)."""
+    n = q.shape[1]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    zero = np.zeros(n)
+    zero_gravity = np.zeros(3)
+    for k in range(q.shape[0]):
+        _frames(packed, q[k], rot, pos)
+        _rnea_at(packed, zero_gravity, rot, pos, zero, qdd[k], inertial[k])
+        _rnea_at(packed, zero_gravity, rot, pos, qd[k], zero, coriolis[k])
+        _rnea_at(packed, gravity, rot, pos, zero, zero, weight[k])
+        friction[k, :] = 0.0
+        _add_friction(packed, qd[k], friction[k])
 
 
 @njit(cache=True, nogil=True)  # long-running: other Python threads may go on meanwhile
@@ -774,6 +798,31 @@ def inverse_dynamics_batch(model: RobotModel, q, qd, qdd, include_gravity: bool 
     return tau
 
 
+def inverse_dynamics_terms_batch(model: RobotModel, q, qd, qdd):
+    """
+    Return the four terms of tau for many samples: M qdd, C qd, g and tau_f.
+
+    They sum to :func:`inverse_dynamics_batch` to round-off; M includes the armature.
+
+    :param model: the robot.
+    :param q: joint positions, shape (samples, dof) [rad | m].
+    :param qd: joint velocities, shape (samples, dof) [rad/s | m/s].
+    :param qdd: joint accelerations, shape (samples, dof) [rad/s^2 | m/s^2].
+    :return: a dict of arrays of shape (samples, dof) [N m | N]: ``inertial``, ``coriolis``,
+        ``gravity``, ``friction``.
+    """
+    q, qd, qdd = (_samples(model, name, value)
+                  for name, value in (('q', q), ('qd', qd), ('qdd', qdd)))
+    if not q.shape == qd.shape == qdd.shape:
+        raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
+    prepared = prepare(model)
+    terms = {name: np.empty(q.shape) for name in ('inertial', 'coriolis', 'gravity',
+                                                   'friction')}
+    _terms_batch(prepared._packed, prepared._gravity, q, qd, qdd, terms['inertial'],
+                 terms['coriolis'], terms['gravity'], terms['friction'])
+    return terms
+
+
 def mass_matrix(model: RobotModel, q) -> np.ndarray:
     """
     Return the joint-space inertia matrix M(q), symmetric and positive (semi-)definite.
@@ -891,7 +940,7 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
 
 
 _KERNELS = (gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
-            _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _mass_matrix,
+            _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch, _mass_matrix,
             _mass_and_coriolis, _add_friction, _tip_jacobian)
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
                      'afterwards; this takes a few seconds)')
@@ -929,6 +978,7 @@ def compile_kernels():
     prepared.saturated_batch_into(samples, samples, samples, samples, np.empty((1, 1)),
                                   np.zeros((1, 1), dtype=bool))
     prepared.tip_jacobian_into(vector, True, np.empty((6, 1)))
+    inverse_dynamics_terms_batch(prepared.model, samples, samples, samples)
     for with_friction in (True, False):  # the two kernels of inverse_dynamics()
         inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
     prepared.mass_matrix_into(vector, matrix)

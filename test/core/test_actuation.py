@@ -239,3 +239,20 @@ def test_bad_drive_and_payload_values_are_refused_with_their_message(tree, messa
         model_from_parameters(tree, 'robot.yaml')
     assert str(raised.value).startswith('robot.yaml: ')
     assert message in str(raised.value)
+
+
+def test_the_four_terms_sum_to_tau_and_are_each_their_own_reference():
+    rng = np.random.default_rng(21)
+    model, values, _ = actuated(random_chain(rng, dof=6), rng)
+    q, qd, qdd = rng.uniform(-2, 2, (3, 40, 6))
+    from inverse_dynamics.dynamics import inverse_dynamics_terms_batch
+    terms = inverse_dynamics_terms_batch(model, q, qd, qdd)
+    total = sum(terms.values())
+    assert_close(total, inverse_dynamics_batch(model, q, qd, qdd), rtol=1e-12)
+    for k in range(0, 40, 7):
+        mass, coriolis = mass_and_coriolis(model, q[k], qd[k])
+        assert_close(terms['inertial'][k], mass @ qdd[k], rtol=1e-12)
+        assert_close(terms['coriolis'][k], coriolis @ qd[k], rtol=1e-12)
+        assert_close(terms['gravity'][k], gravity_vector(model, q[k]), rtol=1e-12)
+        np.testing.assert_allclose(terms['friction'][k], closed_form_friction(values, qd[k]),
+                                   rtol=1e-14, atol=1e-15)
