@@ -166,7 +166,7 @@ def _rnea(packed, gravity, q, qd, qdd, tau):
 
 @njit(**_JIT)
 def _rnea_at(packed, gravity, rot, pos, qd, qdd, tau):
-    """The RNEA with the frames at q already computed (rot, pos from _frames)."""
+    """Write into tau the RNEA with the frames at q given (rot, pos from _frames)."""
     n = qd.shape[0]
     force = np.empty((n, 3))
     torque = np.empty((n, 3))
@@ -816,8 +816,8 @@ def inverse_dynamics_terms_batch(model: RobotModel, q, qd, qdd):
     if not q.shape == qd.shape == qdd.shape:
         raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
     prepared = prepare(model)
-    terms = {name: np.empty(q.shape) for name in ('inertial', 'coriolis', 'gravity',
-                                                   'friction')}
+    terms = {name: np.empty(q.shape)
+             for name in ('inertial', 'coriolis', 'gravity', 'friction')}
     _terms_batch(prepared._packed, prepared._gravity, q, qd, qdd, terms['inertial'],
                  terms['coriolis'], terms['gravity'], terms['friction'])
     return terms
