@@ -31,7 +31,6 @@ from inverse_dynamics.differentiation import Differentiator
 from inverse_dynamics.dynamics import gather_finite, prepare
 from inverse_dynamics.model import RobotModel
 from inverse_dynamics.options import NODE_OPTIONS
-from inverse_dynamics.trajectory_step import TRAJECTORY_DROP_REASONS
 import numpy as np
 
 # Drop reasons, in the order the diagnostics list them.
@@ -45,6 +44,17 @@ DROP_REASONS = (
     'non_finite_effort',  # the efforts overflowed (absurd but finite input)
     'internal_error',     # a bug: logged with its exception, the node keeps running
 )
+# Why a trajectory is dropped, in the order the diagnostics list them.
+TRAJECTORY_DROP_REASONS = (
+    'no_model',           # robot_description mode, no valid description received yet
+    'missing_joint',      # a model joint is not in joint_names
+    'unknown_joint',      # joint_names has a joint the model does not have
+    'duplicate_names',    # joint_names lists a joint twice
+    'length_mismatch',    # a point's positions (or non-empty velocities, accelerations) differ
+    'non_finite',         # NaN or infinity in a point
+    'non_finite_effort',  # the efforts overflowed (absurd but finite input)
+    'internal_error',     # a bug: logged with its exception, the node keeps running
+)
 RESET_REASONS = ('backwards', 'repeated', 'gap')
 WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
 # Diagnostics warn when this share of a period's inputs (or more) restarted differentiation.
@@ -52,6 +62,34 @@ RESET_SHARE_WARNING = 0.25
 # Diagnostic levels, as diagnostic_msgs/DiagnosticStatus numbers them.
 OK, WARN, ERROR = 0, 1, 2
 _INDEX_CACHE_SIZE = 64  # distinct JointState.name tuples remembered per configuration
+
+
+def joint_index(names: tuple, joint_names: tuple, other_joints: bool):
+    """
+    Return where each model joint is in a message's ``names``, or why the names do not do.
+
+    :param names: the joint names of a message.
+    :param joint_names: the model's joints, in model order.
+    :param other_joints: whether names that are not the model's are allowed (and ignored).
+    :return: an intp array (model order -> position in the message), or ``(reason, detail)``
+        with a reason of :data:`DROP_REASONS` or :data:`TRAJECTORY_DROP_REASONS`.
+    """
+    positions = {}
+    for position, name in enumerate(names):
+        positions.setdefault(name, position)
+    if len(positions) != len(names):
+        seen = set()
+        duplicates = sorted({name for name in names if name in seen or seen.add(name)})
+        return 'duplicate_names', f'duplicate joint names: {", ".join(duplicates)}'
+    if not other_joints:
+        unknown = [name for name in names if name not in joint_names]
+        if unknown:
+            return 'unknown_joint', (f'joints the model does not have: {", ".join(unknown)} '
+                                     f'(the model: {", ".join(joint_names)})')
+    missing = [name for name in joint_names if name not in positions]
+    if missing:
+        return 'missing_joint', f'missing model joints: {", ".join(missing)}'
+    return np.array([positions[name] for name in joint_names], dtype=np.intp)
 
 
 def _views(buffers: Sequence, dof: int):
@@ -116,19 +154,7 @@ class JointStep:
     def _index(self, names: tuple):
         if len(self._index_cache) >= _INDEX_CACHE_SIZE:
             self._index_cache.clear()
-        positions = {}
-        for position, name in enumerate(names):
-            positions.setdefault(name, position)
-        if len(positions) != len(names):
-            seen = set()
-            duplicates = sorted({name for name in names if name in seen or seen.add(name)})
-            result = ('duplicate_names', f'duplicate joint names: {", ".join(duplicates)}')
-        else:
-            missing = [name for name in self.joint_names if name not in positions]
-            if missing:
-                result = ('missing_joint', f'missing model joints: {", ".join(missing)}')
-            else:
-                result = np.array([positions[name] for name in self.joint_names], dtype=np.intp)
+        result = joint_index(names, self.joint_names, other_joints=True)
         self._index_cache[names] = result
         return result
 

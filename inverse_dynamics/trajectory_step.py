@@ -28,20 +28,10 @@ import array
 from typing import Any, Dict, Mapping
 
 from inverse_dynamics.dynamics import prepare
+from inverse_dynamics.joint_step import joint_index
 from inverse_dynamics.model import RobotModel
 import numpy as np
 
-# Why a trajectory is dropped, in the order the diagnostics list them.
-TRAJECTORY_DROP_REASONS = (
-    'no_model',           # robot_description mode, no valid description received yet
-    'missing_joint',      # a model joint is not in joint_names
-    'unknown_joint',      # joint_names has a joint the model does not have
-    'duplicate_names',    # joint_names lists a joint twice
-    'length_mismatch',    # a point's positions (or non-empty velocities, accelerations) differ
-    'non_finite',         # NaN or infinity in a point
-    'non_finite_effort',  # the efforts overflowed (absurd but finite input)
-    'internal_error',     # a bug: logged with its exception, the node keeps running
-)
 _FIELDS = ('positions', 'velocities', 'accelerations')
 _INDEX_CACHE_SIZE = 16
 
@@ -76,23 +66,7 @@ class TrajectoryStep:
     def _index(self, names: tuple):
         if len(self._index_cache) >= _INDEX_CACHE_SIZE:
             self._index_cache.clear()
-        positions = {}
-        for position, name in enumerate(names):
-            positions.setdefault(name, position)
-        known = set(self.joint_names)
-        if len(positions) != len(names):
-            seen = set()
-            duplicates = sorted({name for name in names if name in seen or seen.add(name)})
-            result = ('duplicate_names', f'duplicate joint names: {", ".join(duplicates)}')
-        elif any(name not in known for name in names):
-            unknown = [name for name in names if name not in known]
-            result = ('unknown_joint', f'joints the model does not have: {", ".join(unknown)} '
-                                       f'(the model: {", ".join(self.joint_names)})')
-        elif len(names) != len(self.joint_names):
-            missing = [name for name in self.joint_names if name not in positions]
-            result = ('missing_joint', f'missing model joints: {", ".join(missing)}')
-        else:
-            result = np.array([positions[name] for name in self.joint_names], dtype=np.intp)
+        result = joint_index(names, self.joint_names, other_joints=False)
         self._index_cache[names] = result
         return result
 
@@ -115,7 +89,7 @@ class TrajectoryStep:
 
         :param message: a ``trajectory_msgs/JointTrajectory`` (or an object with its fields).
         :return: None if accepted, else ``(reason, detail)`` with a reason of
-            :data:`TRAJECTORY_DROP_REASONS`.
+            :data:`~inverse_dynamics.joint_step.TRAJECTORY_DROP_REASONS`.
         """
         names = tuple(message.joint_names)
         index = self._index_cache.get(names)
