@@ -939,31 +939,53 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
     return tau
 
 
-_KERNELS = (gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
-            _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch, _mass_matrix,
-            _mass_and_coriolis, _add_friction, _tip_jacobian)
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
                      'afterwards; this takes a few seconds)')
+# Every module with numba kernels registers them here, with a function that compiles them with
+# the argument types it calls them with: (kernels, compile function).
+_REGISTERED = []
 
 
-def kernels_cached() -> bool:
+def register_kernels(kernels, compile_function):
     """
-    Return whether numba's disk cache holds compiled code for every kernel.
+    Register a module's cached numba kernels for :func:`kernels_cached`, :func:`compile_kernels`.
 
-    When it does not (a new install, or an edited ``dynamics.py``), the first call of each
-    kernel compiles it, which takes seconds: callers say so (:data:`COMPILING_MESSAGE`) and
-    call :func:`compile_kernels`, instead of pausing silently later.
-
-    :return: false when the next first calls will compile.
+    :param kernels: the dispatchers (``@njit(cache=True)`` functions).
+    :param compile_function: a function of no arguments that calls each of them once with the
+        argument types the module uses.
     """
+    _REGISTERED.append((tuple(kernels), compile_function))
+
+
+def _cached(kernels) -> bool:
     try:
-        return all(kernel._cache._cache_file._load_index() for kernel in _KERNELS)
+        return all(kernel._cache._cache_file._load_index() for kernel in kernels)
     except (AttributeError, OSError, TypeError, ValueError):
         return True  # numba's cache internals moved: stay quiet rather than fail
 
 
+def kernels_cached() -> bool:
+    """
+    Return whether numba's disk cache holds compiled code for every registered kernel.
+
+    When it does not (a new install, or an edited module), the first call of each kernel
+    compiles it, which takes seconds: callers say so (:data:`COMPILING_MESSAGE`) and call
+    :func:`compile_kernels`, instead of pausing silently later. The kernels of the modules
+    imported so far count (this one's, and those of, e.g., the recording reader).
+
+    :return: false when the next first calls will compile.
+    """
+    return all(_cached(kernels) for kernels, _ in _REGISTERED)
+
+
 def compile_kernels():
-    """Compile every kernel (or load it from the disk cache) with the argument types used."""
+    """Compile (or load from the disk cache) every registered kernel, as its module uses it."""
+    for kernels, compile_function in _REGISTERED:
+        if not _cached(kernels):
+            compile_function()
+
+
+def _compile():
     prepared = prepare(make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)],
                                   source='<compile>'))
     vector, matrix, samples = np.zeros(1), np.empty((1, 1)), np.zeros((1, 1))
@@ -985,3 +1007,8 @@ def compile_kernels():
     prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
     # The node reads its messages' array.array buffers.
     gather_finite(array.array('d', [0.0]), np.zeros(1, dtype=np.intp), np.empty(1))
+
+
+register_kernels((gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
+                  _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch,
+                  _mass_matrix, _mass_and_coriolis, _add_friction, _tip_jacobian), _compile)

@@ -55,7 +55,8 @@ from typing import Dict, Optional, Sequence, Tuple
 import uuid
 import warnings
 
-from inverse_dynamics import ConfigError
+from inverse_dynamics.dynamics import register_kernels
+from inverse_dynamics.model import ConfigError
 from numba import njit
 import numpy as np
 
@@ -1226,3 +1227,13 @@ def _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storag
                 velocity=velocity[number] if velocity.size else empty,
                 effort=effort[number] if effort.size else empty)
             writer.write(connection, stamp, serialize(message, JOINT_STATE_TYPE))
+
+
+def _compile():
+    with tempfile.TemporaryDirectory() as directory:
+        path = os.path.join(directory, 'compile.csv')
+        write_csv(path, np.array([0.0, 0.1]), {'position.j': np.array([0.25, -0.5])})
+        read_recording(path, ('j',))
+
+
+register_kernels((_parse_rows, _format_rows), _compile)
