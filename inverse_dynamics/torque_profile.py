@@ -40,6 +40,7 @@ import argparse
 from dataclasses import dataclass
 import os
 import sys
+from typing import Optional
 import uuid
 
 from inverse_dynamics.cli import ArgumentParser, fail
@@ -77,6 +78,7 @@ _PLOT_POINTS = 2000  # min/max pairs per line: about two per pixel column, peaks
 _LIMIT_IN_VIEW = 2.0  # a limit beyond this multiple of the peak is written, not drawn
 _EFFORT_WIDTH = 2.6  # [pt]
 _TERM_WIDTH = 1.1  # [pt]
+_LIMIT_WIDTH = 1.8  # [pt]: two pixels at PLOT_DPI, so that its colour shows unblended
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,7 +223,7 @@ class Progress:
         self.weights = {}
         self.total = 1.0
         self.done = 0.0
-        self.drawn = False
+        self.drawn = 0  # characters on the line
 
     def plan(self, steps):
         """
@@ -244,21 +246,23 @@ class Progress:
             return
         share = min(1.0, (self.done + fraction * self.weights.get(label, 0.0)) / self.total)
         filled = int(round(share * self.WIDTH))
-        self.stream.write(f'\r{PROGRAM}: [{"#" * filled}{"." * (self.WIDTH - filled)}] '
-                          f'{100 * share:3.0f} % {label:<16}')
+        line = (f'{PROGRAM}: [{"#" * filled}{"." * (self.WIDTH - filled)}] '
+                f'{100 * share:3.0f} % {label:<16}')
+        self.stream.write('\r' + line)
         self.stream.flush()
-        self.drawn = True
+        self.drawn = max(self.drawn, len(line))
 
     def finish(self, label: str):
-        """Count step ``label`` as done."""
+        """Count step ``label`` as done, and draw it so."""
         self.done += self.weights.get(label, 0.0)
+        self.show(label)
 
     def clear(self):
         """Remove the bar, so that the next output starts on a clean line."""
         if self.drawn:
-            self.stream.write('\r' + ' ' * (len(PROGRAM) + self.WIDTH + 26) + '\r')
+            self.stream.write('\r' + ' ' * self.drawn + '\r')
             self.stream.flush()
-            self.drawn = False
+            self.drawn = 0
 
 
 def _blocks(samples: int):
@@ -339,7 +343,7 @@ def describe_time(recording, row: int) -> str:
     if not offset:
         return f't = {float(recording.time[row])!r} s'
     since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
-    since = since.rstrip('0').rstrip('.') if '.' in since else since
+    since = since.rstrip('0').rstrip('.')
     return f't = {since} s (stamp {_format_ns(recording.stamps_ns[row])} s)'
 
 
@@ -376,7 +380,7 @@ def _plot_format(path: str) -> str:
     return suffix
 
 
-def _check_outputs(args) -> str:
+def _check_outputs(args) -> Optional[str]:
     """Check before any work what can be checked of the outputs; return the plot's format."""
     for option, path in (('--output', args.output), ('--output-bag', args.output_bag),
                          ('--plot', args.plot)):
@@ -560,7 +564,8 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
             note += f', {100 * peak / limit:.0f} % of the limit {limit:g} {unit}'
             if limit <= _LIMIT_IN_VIEW * peak:
                 for sign in (1.0, -1.0):
-                    ax.axhline(sign * limit, color=LIMIT_COLOUR, linestyle='--', linewidth=1.4)
+                    ax.axhline(sign * limit, color=LIMIT_COLOUR, linestyle='--',
+                               linewidth=_LIMIT_WIDTH)
             else:
                 note += ' (off the scale)'
         ax.text(0.005, 0.96, note, transform=ax.transAxes, ha='left', va='top', fontsize=9,
@@ -574,12 +579,25 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
     handles = [Line2D([], [], color=colour, label=label,
                       linewidth=_EFFORT_WIDTH if key == 'effort' else _TERM_WIDTH)
                for key, label, colour in PLOT_LINES]
-    handles.append(Line2D([], [], color=LIMIT_COLOUR, linestyle='--', linewidth=1.4,
+    handles.append(Line2D([], [], color=LIMIT_COLOUR, linestyle='--', linewidth=_LIMIT_WIDTH,
                           label='effort limit'))
     figure.suptitle(title, fontsize=11)
     figure.legend(handles=handles, loc='outside lower center', ncols=len(handles),
                   frameon=False, fontsize=9)
-    _write_atomically(path, lambda temporary: figure.savefig(temporary, format=image_format))
+    _write_atomically(path, lambda temporary: _save(figure, temporary, image_format))
+
+
+def _save(figure, path: str, image_format: str) -> None:
+    if image_format != 'png':
+        figure.savefig(path, format=image_format)
+        return
+    # Lines and text in a few colours on white: a 256-colour palette draws the same picture in
+    # a third of the bytes of RGBA.
+    from PIL import Image
+
+    figure.canvas.draw()
+    image = Image.fromarray(np.asarray(figure.canvas.buffer_rgba())).convert('RGB')
+    image.quantize(256, dither=Image.Dither.NONE).save(path, format='PNG', optimize=True)
 
 
 def _write_atomically(path: str, write) -> None:
@@ -606,9 +624,9 @@ def _remove_quietly(path: str) -> None:
 
 # --- The program ----------------------------------------------------------------------------
 
-# Each step's time per sample, relative (measured on a 6-joint arm), for the progress bar.
-_STEP_WEIGHTS = {'deriving rates': 1.0, 'efforts': 1.0, 'terms': 3.0, 'writing the CSV': 20.0,
-                 'writing the bag': 60.0, 'plotting': 1.0}
+# The steps' times per sample, relative, for the progress bar (a 6-joint arm, 1e5 samples).
+_STEP_WEIGHTS = {'deriving rates': 0.5, 'efforts': 1.0, 'terms': 1.5, 'writing the CSV': 4.0,
+                 'writing the bag': 15.0, 'plotting': 2.0}
 
 
 def _run(args, progress: Progress) -> int:
