@@ -103,6 +103,15 @@ def robot(tmp_path_factory):
     return write_robot(tmp_path_factory.mktemp('robot') / 'driven.yaml')
 
 
+@pytest.fixture(scope='module', autouse=True)
+def compiled(tmp_path_factory):
+    """Run the tool once, so that every compiled kernel is in numba's disk cache."""
+    directory = tmp_path_factory.mktemp('compiled')
+    robot = write_robot(directory / 'robot.yaml')
+    motion = write_motion(directory / 'plan.csv', np.arange(20) * 0.01, kinds=('position',))
+    assert main(['--params-file', robot, motion, '--output', str(directory / 'out.csv')]) == 0
+
+
 def write_motion(path, time, kinds=('position', 'velocity', 'acceleration')):
     columns = {}
     for order, kind in enumerate(('position', 'velocity', 'acceleration')):
