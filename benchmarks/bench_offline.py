@@ -40,10 +40,11 @@ import sys
 import tempfile
 import time
 
+from inverse_dynamics import torque_profile
 from inverse_dynamics.params_file import load_model
 from inverse_dynamics.recording import (
     complete, JOINT_STATE_TYPE, read_recording, write_csv, write_joint_state_bag)
-from inverse_dynamics.torque_profile import compute_efforts, main, summarize
+from inverse_dynamics.torque_profile import compute_efforts, summarize
 import numpy as np
 
 SEED_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',
@@ -92,7 +93,7 @@ def profile_seconds(path):
     errors = io.StringIO()  # the seed robot's warning, every time
     started, cpu = time.perf_counter(), time.process_time()
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(errors):
-        code = main(['--params-file', SEED_FILE, path])
+        code = torque_profile.main(['--params-file', SEED_FILE, path])
     elapsed = time.perf_counter() - started, time.process_time() - cpu
     if code != 0:
         raise RuntimeError(f'torque_profile failed on {path} (exit code {code}): '
@@ -155,8 +156,9 @@ def run(samples=1_000_000, messages=100_000, rounds=3, log=print):
     :param messages: JointState messages of the bag.
     :param rounds: interleaved timing rounds (medians are reported).
     :param log: where to say what is being done.
-    :return: the summary: ``profile_csv_samples_per_s`` (the planned CSV to the summary),
-        ``profile_bag_ratio_vs_reader`` and the figures of :func:`format_table`.
+    :return: the summary: ``profile_csv_samples_per_s`` (the planned CSV to the summary; also
+        as ``profile_csv_us_per_sample``, lower is better), ``profile_bag_ratio_vs_reader``
+        and the figures of :func:`format_table`.
     """
     with tempfile.TemporaryDirectory(prefix='bench_offline_') as directory:
         log(f'writing a {samples}-sample CSV file twice and a {messages}-message bag ...')
@@ -177,6 +179,7 @@ def run(samples=1_000_000, messages=100_000, rounds=3, log=print):
            for key, values in times.items()}
     summary = {
         'profile_csv_samples_per_s': samples / median['plan'],
+        'profile_csv_us_per_sample': 1e6 * median['plan'] / samples,
         'profile_csv_derived_samples_per_s': samples / median['recording'],
         'profile_csv_process_samples_per_s': samples / process,
         'profile_csv_cpu_samples_per_s': samples / cpu['plan'],
@@ -224,7 +227,7 @@ def format_table(summary):
     return '\n'.join(lines)
 
 
-def main_benchmark(argv=None):
+def main(argv=None):
     """
     Run the benchmark; print the table and the OFFLINE_JSON line.
 
@@ -249,4 +252,4 @@ def main_benchmark(argv=None):
 
 
 if __name__ == '__main__':
-    sys.exit(main_benchmark())
+    sys.exit(main())
