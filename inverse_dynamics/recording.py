@@ -39,6 +39,7 @@ Reference: A. Savitzky, M. J. E. Golay, "Smoothing and differentiation of data b
 least squares procedures", Analytical Chemistry 36(8), 1964.
 """
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from functools import lru_cache
@@ -221,45 +222,49 @@ def _read_csv(name: str, joint_names: Tuple[str, ...]) -> Recording:
                 f'{", ".join(f"{kind}.{joint}" for joint in missing)} (give all or none)')
         if present:
             wanted[kind] = [index[f'{kind}.{joint}'] for joint in joint_names]
-    # The table holds the wanted columns grouped by kind, in model joint order, so that each
-    # kind is a slice of it.
-    order = [number for numbers in wanted.values() for number in numbers]
-    body = content[body_start:]
-    table = _parse_simple_csv(body, len(columns), order)
-    if table is None:
-        # Anything the fast parser does not take (nan, spaces, a bad row): numpy decides, and
-        # the error messages come from its findings. It reads the last column as well, so
-        # that it rejects rows shorter than the header; the comma count catches longer ones.
-        usecols = sorted(set(order) | {len(columns) - 1})
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter('ignore', UserWarning)  # 'input contained no data'
-                table = np.loadtxt(io.BytesIO(body), delimiter=',', comments=None,
-                                   usecols=usecols, dtype=np.float64, ndmin=2, encoding='utf-8')
-        except ValueError as error:
-            raise _csv_parse_error(name, body, header_line, columns, error) from None
-        if body.count(b',') != table.shape[0] * (len(columns) - 1):
-            raise _csv_width_error(name, body, header_line, columns)
-        table = table[:, [usecols.index(number) for number in order]]
-    rows = table.shape[0]
-    finite = np.isfinite(table)
-    if not finite.all():
-        row, place = np.argwhere(~finite)[0]
-        line = _csv_line_numbers(body, header_line)[row]
-        raise ConfigError(f'{name}: line {line}, column {columns[order[place]]}: must be '
-                          f'finite, got {float(table[row, place])!r}')
+    parsed = _parse_simple_csv(content, body_start, len(columns), wanted)
+    if parsed is None:
+        parsed = _load_csv(name, content[body_start:], header_line, columns, wanted)
+    time, arrays = parsed
+    bad = []  # the first non-finite value of each kind: (row, kind, place, value)
+    for order, (kind, values) in enumerate((('time', time[:, None]), *arrays.items())):
+        finite = np.isfinite(values)
+        if not finite.all():
+            row, place = np.argwhere(~finite)[0]
+            bad.append((row, order, columns[wanted[kind][place]], float(values[row, place])))
+    if bad:
+        row, _, column, value = min(bad)
+        line = _csv_line_numbers(content[body_start:], header_line)[row]
+        raise ConfigError(f'{name}: line {line}, column {column}: must be finite, got {value!r}')
+    rows = len(time)
     if rows < 2:
         raise ConfigError(f'{name}: {rows} sample{"" if rows == 1 else "s"}; a recording needs '
                           'at least 2')
-    arrays = {}
-    first = 0
-    for kind, numbers in wanted.items():
-        arrays[kind] = table[:, first:first + len(numbers)]
-        first += len(numbers)
-    time = np.ascontiguousarray(arrays.pop('time')[:, 0])
     _check_increasing(name, time, lambda row: (
-        f'line {_csv_line_numbers(body, header_line)[row]} (time {float(time[row])!r})'))
+        f'line {_csv_line_numbers(content[body_start:], header_line)[row]} '
+        f'(time {float(time[row])!r})'))
     return _recording(time, arrays, joint_names, name, np.round(time * 1e9))
+
+
+def _load_csv(name, body, header_line, columns, wanted):
+    """Return (time, {kind: array}) of ``body`` read by np.loadtxt, or raise its finding."""
+    # Anything the fast parser does not take (nan, spaces, a bad row): numpy decides, and the
+    # error messages come from its findings. It reads the last column as well, so that it
+    # rejects rows shorter than the header; the comma count catches longer ones.
+    order = [number for numbers in wanted.values() for number in numbers]
+    usecols = sorted(set(order) | {len(columns) - 1})
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', UserWarning)  # 'input contained no data'
+            table = np.loadtxt(io.BytesIO(body), delimiter=',', comments=None,
+                               usecols=usecols, dtype=np.float64, ndmin=2, encoding='utf-8')
+    except ValueError as error:
+        raise _csv_parse_error(name, body, header_line, columns, error) from None
+    if body.count(b',') != table.shape[0] * (len(columns) - 1):
+        raise _csv_width_error(name, body, header_line, columns)
+    arrays = {kind: np.ascontiguousarray(table[:, [usecols.index(number) for number in numbers]])
+              for kind, numbers in wanted.items()}
+    return np.ascontiguousarray(arrays.pop('time')[:, 0]), arrays
 
 
 # Fast path of the CSV reader. np.loadtxt converts numbers with CPython's correctly rounded
@@ -323,13 +328,16 @@ def _decimal_to_double(mantissa, exponent, digits, power_high, power_low):
     product, error = _two_product(high, ten_high)
     tail = error + (high * ten_low + low * ten_high)
     value = product + tail
-    rest = tail - (value - product)
+    rest = tail - (value - product)  # exact (Fast2Sum), |rest| <= half the gap at value
     if rest == 0.0:
         return value, True
-    if rest > 0.0:
-        gap = np.nextafter(value, np.inf) - value
-    else:
-        gap = value - np.nextafter(value, -np.inf)
+    if abs(rest) < value * 2.0 ** -55:
+        return value, True  # far from a midpoint: either gap at value (> 0) is >= value 2^-53
+    # The gap to the neighbour on rest's side: an ulp, or half of one below a power of two.
+    fraction, power = math.frexp(value)
+    gap = math.ldexp(1.0, power - 53)
+    if fraction == 0.5 and rest < 0.0:
+        gap *= 0.5
     if abs(abs(rest) - 0.5 * gap) <= value * 2.0 ** -95:
         return 0.0, False
     return value, True
@@ -395,54 +403,64 @@ def _parse_field(data, index, power_high, power_low):
     return -value if negative else value, 0, index
 
 
-@njit(cache=True)
-def _parse_rows(data, columns, places, table, hard, power_high, power_low):
-    """
-    Parse the rows of ``data`` into ``table``; return (rows, hard fields), or (-1, 0) to give up.
+@njit(cache=True, nogil=True)
+def _count_lines(data, start, end):
+    """Return the number of line feeds in data[start:end]."""
+    count = 0
+    for index in range(start, end):
+        if data[index] == 10:
+            count += 1
+    return count
 
-    ``places[c]`` is column c's place in ``table`` or -1 (not read); ``hard`` collects (row,
-    place, start, end) of the fields left to Python's float().
+
+@njit(cache=True, nogil=True)
+def _parse_rows(data, start, end, columns, base, stride, first_row, out, hard, power_high,
+                power_low):
     """
-    size = len(data)
-    index = 0
+    Parse the rows of data[start:end]; return (rows, hard fields), or (-1, 0) to give up.
+
+    Column c of the part's row r goes to ``out[base[c] + (first_row + r) * stride[c]]``, or
+    nowhere if ``base[c] < 0``; ``hard`` collects (place in ``out``, start, end) of the fields
+    left to Python's float(). A part ends after a line feed or at the end of ``data``.
+    """
+    index = start
     row = 0
     hard_count = 0
-    while index < size:
+    while index < end:
         if data[index] == 10:  # an empty line holds no row, as for np.loadtxt
             index += 1
             continue
-        if data[index] == 13 and index + 1 < size and data[index + 1] == 10:
+        if data[index] == 13 and index + 1 < end and data[index + 1] == 10:
             index += 2
             continue
         column = 0
         while True:
             if column >= columns:
                 return -1, 0
-            place = places[column]
-            start = index
-            if place >= 0:
+            start_of_field = index
+            if base[column] >= 0:
                 value, status, index = _parse_field(data, index, power_high, power_low)
                 if status == 2:
                     return -1, 0
+                field = base[column] + (first_row + row) * stride[column]
                 if status == 1:
                     if hard_count == len(hard):
                         return -1, 0
-                    hard[hard_count, 0] = row
-                    hard[hard_count, 1] = place
-                    hard[hard_count, 2] = start
-                    hard[hard_count, 3] = index
+                    hard[hard_count, 0] = field
+                    hard[hard_count, 1] = start_of_field
+                    hard[hard_count, 2] = index
                     hard_count += 1
-                table[row, place] = value
+                out[field] = value
             else:
-                while index < size and data[index] != 44 and data[index] != 10:
+                while index < end and data[index] != 44 and data[index] != 10:
                     index += 1
             column += 1
             # A field ends at a comma, at the end of the line (LF or CR LF) or of the data.
-            if index < size and data[index] == 13:
+            if index < end and data[index] == 13:
                 index += 1
-                if index < size and data[index] != 10:
+                if index < end and data[index] != 10:
                     return -1, 0
-            if index >= size or data[index] == 10:
+            if index >= end or data[index] == 10:
                 break
             if data[index] != 44:
                 return -1, 0
@@ -454,19 +472,94 @@ def _parse_rows(data, columns, places, table, hard, power_high, power_low):
     return row, hard_count
 
 
-def _parse_simple_csv(body: bytes, columns: int, order) -> Optional[np.ndarray]:
-    """Return the columns ``order`` of a plain numeric CSV body, or None for np.loadtxt."""
-    places = np.full(columns, -1, dtype=np.int64)
-    places[order] = np.arange(len(order))
-    table = np.empty((body.count(b'\n') + 1, len(order)))
-    hard = np.empty((_HARD_FIELDS, 4), dtype=np.int64)
-    rows, hard_count = _parse_rows(np.frombuffer(body, dtype=np.uint8), columns, places, table,
-                                   hard, *_powers_of_ten())
-    if rows < 0:
+# Bodies of this size and more are parsed in parts, one per core: numba's kernels release the
+# GIL, so threads suffice (a full-precision 6-joint plan is some 400 bytes per sample).
+_PARALLEL_BYTES = 1 << 22
+
+
+def available_cores() -> int:
+    """Return the number of cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def map_in_threads(function, items, threads: int):
+    """Yield ``function(item)`` in order, on up to ``threads`` threads (for nogil kernels)."""
+    items = list(items)
+    if threads <= 1 or len(items) <= 1:
+        yield from map(function, items)
+        return
+    with ThreadPoolExecutor(min(threads, len(items))) as pool:
+        yield from pool.map(function, items)
+
+
+def _parts(content: bytes, start: int, count: int):
+    """Split content[start:] into up to ``count`` (start, end) parts ending after a line feed."""
+    size = len(content) - start
+    bounds = [start]
+    for part in range(1, count):
+        at = content.find(b'\n', max(bounds[-1], start + size * part // count))
+        if at < 0:
+            break
+        bounds.append(at + 1)
+    bounds.append(len(content))
+    return [(first, end) for first, end in zip(bounds, bounds[1:]) if end > first]
+
+
+def _parse_simple_csv(content: bytes, body_start: int, columns: int, wanted: Dict[str, list]):
+    """
+    Return (time, {kind: array (samples, dof)}) of a plain numeric CSV body, or None.
+
+    The body is content[body_start:], read in place; the arrays are views of one buffer, without
+    copies. None leaves the body to np.loadtxt.
+    """
+    data = np.frombuffer(content, dtype=np.uint8)
+    size = len(content) - body_start
+    parts = _parts(content, body_start, available_cores() if size >= _PARALLEL_BYTES else 1)
+    threads = len(parts)
+    lines = list(map_in_threads(lambda part: _count_lines(data, *part), parts, threads))
+    if not lines:
+        lines = [0]
+    elif not content.endswith(b'\n'):
+        lines[-1] += 1
+    samples = sum(lines)
+    kinds = [kind for kind in wanted if kind != 'time']
+    dof = len(wanted['position'])
+    out = np.empty(samples * (1 + dof * len(kinds)))
+    base = np.full(columns, -1, dtype=np.int64)
+    stride = np.ones(columns, dtype=np.int64)
+    base[wanted['time'][0]] = 0
+    for place, kind in enumerate(kinds):
+        for joint, number in enumerate(wanted[kind]):
+            base[number] = samples * (1 + place * dof) + joint
+            stride[number] = dof
+    first_rows = np.cumsum([0] + lines[:-1]).tolist()
+    powers = _powers_of_ten()
+
+    def parse(number):
+        hard = np.empty((_HARD_FIELDS, 3), dtype=np.int64)
+        rows, hard_count = _parse_rows(data, *parts[number], columns, base, stride,
+                                       first_rows[number], out, hard, *powers)
+        return rows, hard[:hard_count]
+
+    results = list(map_in_threads(parse, range(len(parts)), threads))
+    if any(rows < 0 for rows, _ in results):
         return None
-    for row, place, start, end in hard[:hard_count].tolist():
-        table[row, place] = float(body[start:end])
-    return table[:rows]
+    for _, hard in results:
+        for place, start, end in hard.tolist():
+            out[place] = float(content[start:end])
+    time = out[:samples]
+    arrays = {kind: out[samples * (1 + place * dof):samples * (1 + (place + 1) * dof)].reshape(
+        samples, dof) for place, kind in enumerate(kinds)}
+    if any(rows != count for (rows, _), count in zip(results, lines)):
+        # Empty lines left rows unused at the end of some parts.
+        keep = np.concatenate([np.arange(first, first + rows) for (rows, _), first
+                               in zip(results, first_rows)])
+        time = time[keep]
+        arrays = {kind: values[keep] for kind, values in arrays.items()}
+    return time, arrays
 
 
 def _csv_header(name: str, content: bytes):
@@ -1236,4 +1329,4 @@ def _compile():
         read_recording(path, ('j',))
 
 
-register_kernels((_parse_rows, _format_rows), _compile)
+register_kernels((_count_lines, _parse_rows, _format_rows), _compile)

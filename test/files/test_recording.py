@@ -296,6 +296,37 @@ def test_csv_numbers_are_correctly_rounded_in_every_form(tmp_path, monkeypatch):
         assert read.tobytes() == expected.tobytes(), form
 
 
+@pytest.mark.parametrize('final', [True, False], ids=['final line feed', 'none'])
+@pytest.mark.parametrize('ending', ['\n', '\r\n'], ids=['LF', 'CR LF'])
+def test_csv_read_in_parts_equals_float_of_every_field(tmp_path, monkeypatch, ending, final):
+    # Large bodies are parsed in parts on threads, each part writing its own rows: empty lines
+    # in any part, CR LF line ends, a last line without its line feed, a column not read and
+    # fields left to float() (near midpoints, 30 digits) give the arrays of float() of every
+    # field, whatever the number of parts.
+    from inverse_dynamics import recording
+    rng = np.random.default_rng(23)
+    values = rng.standard_normal(4000) * 10.0 ** rng.integers(-30, 30, 4000)
+    texts = [repr(value) for value in values.tolist()]
+    texts[::7] = _near_midpoints(values[::14].tolist())[:len(texts[::7])]
+    texts[3::11] = [f'{value:.30e}' for value in values[3::11].tolist()]
+    lines = [f'{row},{text},x{row},{text},{-float(text)!r}' for row, text in enumerate(texts)]
+    for row in (5, 1333, 2000, 2001):
+        lines[row] += ending  # an empty line after it
+    body = ending.join(lines) + (ending if final else '')
+    path = tmp_path / 'parts.csv'
+    path.write_bytes(('time,position.shoulder,note,position.elbow,position.wrist' + ending
+                      + body).encode())
+    expected = np.array([[float(text), float(text), -float(text)] for text in texts])
+    monkeypatch.setattr(np, 'loadtxt', None)  # the fast path reads the columns it needs only
+    monkeypatch.setattr(recording, '_PARALLEL_BYTES', 0)
+    for cores in (1, 2, 3, 8):
+        monkeypatch.setattr(recording, 'available_cores', lambda cores=cores: cores)
+        read = read_recording(path, JOINTS)
+        assert read.position.tobytes() == expected.tobytes(), cores
+        np.testing.assert_array_equal(read.time, np.arange(len(texts)))
+        assert read.position.flags.c_contiguous and not read.position.flags.writeable
+
+
 def test_csv_numbers_numpy_accepts_take_the_slow_path(tmp_path, monkeypatch):
     calls = []
     loadtxt = np.loadtxt
