@@ -45,11 +45,13 @@ import uuid
 
 from inverse_dynamics.cli import ArgumentParser, fail
 from inverse_dynamics.dynamics import (
-    compile_kernels, COMPILING_MESSAGE, inverse_dynamics_terms_batch, kernels_cached, prepare)
+    compile_kernels, COMPILING_MESSAGE, inverse_dynamics_terms_batch, kernels_cached, prepare,
+    register_kernels)
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 from inverse_dynamics.recording import (
-    complete, read_recording, ROSBAGS_HINT, write_csv, write_joint_state_bag)
+    available_cores, complete, map_in_threads, read_recording, ROSBAGS_HINT, write_csv,
+    write_joint_state_bag)
 from numba import njit
 import numpy as np
 
@@ -278,7 +280,7 @@ def _writable(values, rows) -> np.ndarray:
 
 def compute_efforts(model, recording, progress=None) -> np.ndarray:
     """
-    Return tau of every sample: one compiled batch over the recording's rates.
+    Return tau of every sample: compiled batches over the recording's rates, one per core.
 
     :param model: the robot.
     :param recording: a recording with velocity and acceleration (see ``complete``).
@@ -287,11 +289,15 @@ def compute_efforts(model, recording, progress=None) -> np.ndarray:
     """
     prepared = prepare(model)
     tau = np.empty((recording.samples, model.dof))
-    for rows in _blocks(recording.samples):
+
+    def block(rows):
         qd = _writable(recording.velocity, rows)
         prepared.inverse_dynamics_batch_into(
             _writable(recording.position, rows), qd, _writable(recording.acceleration, rows),
             qd, tau[rows])
+        return rows
+
+    for rows in map_in_threads(block, _blocks(recording.samples), available_cores()):
         if progress is not None:
             progress.show('efforts', rows.stop / recording.samples)
     return tau
@@ -307,12 +313,16 @@ def compute_terms(model, recording, progress=None):
     :return: {name: array of shape (samples, dof) [N m | N]} for the names in :data:`TERMS`.
     """
     terms = {name: np.empty((recording.samples, model.dof)) for name in TERMS}
-    for rows in _blocks(recording.samples):
-        block = inverse_dynamics_terms_batch(
+
+    def block(rows):
+        values = inverse_dynamics_terms_batch(
             model, *(_writable(values, rows) for values in (
                 recording.position, recording.velocity, recording.acceleration)))
         for name in TERMS:
-            terms[name][rows] = block[name]
+            terms[name][rows] = values[name]
+        return rows
+
+    for rows in map_in_threads(block, _blocks(recording.samples), available_cores()):
         if progress is not None:
             progress.show('terms', rows.stop / recording.samples)
     return terms
@@ -640,7 +650,6 @@ def _run(args, progress: Progress) -> int:
     if not kernels_cached():
         print(f'{PROGRAM}: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
         compile_kernels()
-        _compile_summary()
 
     recording = read_recording(args.input, model.joint_names, args.topic)
     for kind in ('position', 'velocity', 'acceleration'):
@@ -699,6 +708,9 @@ def _compile_summary() -> None:
     time, velocity = np.arange(2.0), np.zeros((2, 1))
     time.flags.writeable = velocity.flags.writeable = False
     summarize(time, np.zeros((2, 1)), velocity, np.full(1, np.inf))
+
+
+register_kernels((_summary_pass,), _compile_summary)
 
 
 def _check_stamps(recording) -> None:
