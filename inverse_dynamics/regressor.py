@@ -17,15 +17,17 @@ Joint-torque regressor of a serial chain: tau = Y(q, qd, qdd) pi, linear in the 
 
 Legend (SI units): N joints, P = 13 N parameters; q, qd, qdd joint positions, velocities and
 accelerations [rad, rad/s, rad/s^2 | m, m/s, m/s^2]; tau efforts [N m | N]. For link j (the
-link that joint j carries), in the frame of joint j: m mass [kg], c centre of mass [m],
-h = m c first moment [kg m], I = I_c + m (|c|^2 E - c c^T) inertia about the joint-frame origin
-[kg m^2] (parallel-axis theorem; I_c about the CoM as in the model, E the 3x3 identity).
-Joint i's actuator: armature J_i [kg m^2 | kg], viscous friction F_v,i [N m s/rad | N s/m],
-Coulomb friction F_c,i [N m | N] smoothed by tanh(qd_i / s_i), s_i the smoothing velocity
-[rad/s | m/s].
+link that joint j carries, with the model's payload merged into it if it carries one), in the
+frame of joint j: m mass [kg], c centre of mass [m], h = m c first moment [kg m],
+I = I_c + m (|c|^2 E - c c^T) inertia about the joint-frame origin [kg m^2] (parallel-axis
+theorem; I_c about the CoM as in the model, E the 3x3 identity). Joint i's drive: armature J_i
+[kg m^2 | kg], viscous friction F_v,i [N m s/rad | N s/m], Coulomb friction F_c,i [N m | N]
+smoothed by tanh(qd_i / s_i), s_i the joint's smoothing velocity [rad/s | m/s]: the friction
+model of :mod:`inverse_dynamics.model`, so that Y pi is exactly what
+:func:`inverse_dynamics.dynamics.inverse_dynamics` returns.
 
 Parameter vector (Pinocchio's ``Inertia.toDynamicParameters`` for each link, then the
-actuators), joints numbered 0 .. N - 1 in model order::
+drives), joints numbered 0 .. N - 1 in model order::
 
     pi = [pi_0, ..., pi_{N-1}, a_0, ..., a_{N-1}]
     pi_j = [m, h_x, h_y, h_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]    at pi[10 j : 10 j + 10]
@@ -54,19 +56,22 @@ linear velocity of O_j, per unit qd_i); it is zero for j < i. In closed form::
 
 The motions start as (z_i, 0) for a revolute and (0, z_i) for a prismatic joint (z_i the unit
 axis) and go from frame k - 1 to frame k as u <- R_k^T u, t <- R_k^T (t + u x p_k) (R_k, p_k
-the rotation and origin of frame k in frame k - 1). One forward pass computes w_j, dw_j, a_j
-(as in :mod:`inverse_dynamics.dynamics`) and the blocks; there is no backward pass. Cost
-O(N^2) per sample. The actuator columns of row i are qdd_i, qd_i and tanh(qd_i / s_i).
+the rotation and origin of frame k in frame k - 1, from the dynamics' own ``_frames``). One
+forward pass computes w_j, dw_j, a_j (as in :mod:`inverse_dynamics.dynamics`) and the blocks;
+there is no backward pass. Cost O(N^2) per sample. The drive columns of row i are qdd_i, qd_i
+and tanh(qd_i / s_i).
 
 The kernels are compiled by numba (cached on disk after the first run); the public functions
 check the array shapes, because the kernels trust them.
 """
 
 import math
-from typing import NamedTuple, Tuple
+from typing import Tuple
 import weakref
 
-from inverse_dynamics.model import ConfigError, model_from_parameters, RobotModel, rpy_to_matrix
+from inverse_dynamics.dynamics import _cross, _frames, _rotate_back, inverse_dynamics, prepare
+from inverse_dynamics.model import (
+    combine_bodies, ConfigError, make_joint, make_model, model_from_parameters, RobotModel)
 from numba import njit
 import numpy as np
 
@@ -74,7 +79,6 @@ LINK_PARAMETER_NAMES = ('m', 'mcx', 'mcy', 'mcz', 'ixx', 'ixy', 'iyy', 'ixz', 'i
 ACTUATOR_PARAMETER_NAMES = ('armature', 'viscous', 'coulomb')
 LINK_PARAMETERS = len(LINK_PARAMETER_NAMES)
 ACTUATOR_PARAMETERS = len(ACTUATOR_PARAMETER_NAMES)
-DEFAULT_SMOOTHING_VELOCITY = 0.01  # [rad/s | m/s]
 # The source that model_from_parameter_vector's models and error messages name.
 PARAMETER_VECTOR_SOURCE = 'parameter vector'
 # pi_j[4:10] in Pinocchio's order, as (row, column) of the 3x3 inertia about the origin.
@@ -85,66 +89,32 @@ _MODEL_INERTIA_KEYS = {(0, 0): 'ixx', (0, 1): 'ixy', (0, 2): 'ixz', (1, 1): 'iyy
 _JIT = {'cache': True}
 
 
-@njit(inline='always')
-def _cross(ax, ay, az, bx, by, bz):
-    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
-
-@njit(inline='always')
-def _rotate_back(rot, x, y, z):
-    """Return rot.T @ v for a 3x3 array ``rot``."""
-    return (rot[0, 0] * x + rot[1, 0] * y + rot[2, 0] * z,
-            rot[0, 1] * x + rot[1, 1] * y + rot[2, 1] * z,
-            rot[0, 2] * x + rot[1, 2] * y + rot[2, 2] * z)
-
-
 @njit(**_JIT)
-def _regressor(origin_rotation, origin_xyz, axis, prismatic, gravity, smoothing,
-               q, qd, qdd, rot, motion, out):
+def _regressor(packed, axis, prismatic, gravity, smoothing, q, qd, qdd, rot, pos, motion, out):
     """
     Fill ``out`` (N x 13 N) with the regressor at one sample.
 
-    rot (3x3) and motion (N x 6: joint i's unit motion u, t in the current link frame) are
-    scratch arrays, passed in so that the batch loop allocates nothing.
+    rot (N x 3 x 3), pos (N x 3) and motion (N x 6: joint i's unit motion u, t in the current
+    link frame) are scratch arrays, passed in so that the batch loop allocates nothing.
     """
     n = q.shape[0]
     out[:, :] = 0.0
+    _frames(packed, q, rot, pos)
     wx = wy = wz = 0.0
     bx = by = bz = 0.0  # dw, the angular acceleration
     lx, ly, lz = -gravity[0], -gravity[1], -gravity[2]
     for j in range(n):
         zx, zy, zz = axis[j, 0], axis[j, 1], axis[j, 2]
-        origin = origin_rotation[j]
-        if prismatic[j]:
-            rot[:, :] = origin
-            px = origin_xyz[j, 0] + (origin[0, 0] * zx + origin[0, 1] * zy
-                                     + origin[0, 2] * zz) * q[j]
-            py = origin_xyz[j, 1] + (origin[1, 0] * zx + origin[1, 1] * zy
-                                     + origin[1, 2] * zz) * q[j]
-            pz = origin_xyz[j, 2] + (origin[2, 0] * zx + origin[2, 1] * zy
-                                     + origin[2, 2] * zz) * q[j]
-        else:
-            c = math.cos(q[j])
-            s = math.sin(q[j])
-            v = 1.0 - c
-            # Rodrigues: c E + s [z]x + (1 - c) z z^T
-            e00, e01, e02 = c + v * zx * zx, v * zx * zy - s * zz, v * zx * zz + s * zy
-            e10, e11, e12 = v * zy * zx + s * zz, c + v * zy * zy, v * zy * zz - s * zx
-            e20, e21, e22 = v * zz * zx - s * zy, v * zz * zy + s * zx, c + v * zz * zz
-            for r in range(3):
-                a0, a1, a2 = origin[r, 0], origin[r, 1], origin[r, 2]
-                rot[r, 0] = a0 * e00 + a1 * e10 + a2 * e20
-                rot[r, 1] = a0 * e01 + a1 * e11 + a2 * e21
-                rot[r, 2] = a0 * e02 + a1 * e12 + a2 * e22
-            px, py, pz = origin_xyz[j, 0], origin_xyz[j, 1], origin_xyz[j, 2]
+        rot_j = rot[j]
+        px, py, pz = pos[j, 0], pos[j, 1], pos[j, 2]
 
         # the link's kinematics, as in the RNEA's forward pass
         tx, ty, tz = _cross(bx, by, bz, px, py, pz)
         sx, sy, sz = _cross(wx, wy, wz, px, py, pz)
         sx, sy, sz = _cross(wx, wy, wz, sx, sy, sz)
-        lx, ly, lz = _rotate_back(rot, lx + tx + sx, ly + ty + sy, lz + tz + sz)
-        wx, wy, wz = _rotate_back(rot, wx, wy, wz)
-        bx, by, bz = _rotate_back(rot, bx, by, bz)
+        lx, ly, lz = _rotate_back(rot_j, lx + tx + sx, ly + ty + sy, lz + tz + sz)
+        wx, wy, wz = _rotate_back(rot_j, wx, wy, wz)
+        bx, by, bz = _rotate_back(rot_j, bx, by, bz)
         cx, cy, cz = _cross(wx, wy, wz, zx, zy, zz)
         if prismatic[j]:
             lx += zx * qdd[j] + 2.0 * cx * qd[j]
@@ -162,9 +132,9 @@ def _regressor(origin_rotation, origin_xyz, axis, prismatic, gravity, smoothing,
         for i in range(j):
             ux, uy, uz = motion[i, 0], motion[i, 1], motion[i, 2]
             cx, cy, cz = _cross(ux, uy, uz, px, py, pz)
-            motion[i, 0], motion[i, 1], motion[i, 2] = _rotate_back(rot, ux, uy, uz)
+            motion[i, 0], motion[i, 1], motion[i, 2] = _rotate_back(rot_j, ux, uy, uz)
             motion[i, 3], motion[i, 4], motion[i, 5] = _rotate_back(
-                rot, motion[i, 3] + cx, motion[i, 4] + cy, motion[i, 5] + cz)
+                rot_j, motion[i, 3] + cx, motion[i, 4] + cy, motion[i, 5] + cz)
         if prismatic[j]:
             motion[j, 0] = motion[j, 1] = motion[j, 2] = 0.0
             motion[j, 3], motion[j, 4], motion[j, 5] = zx, zy, zz
@@ -201,26 +171,27 @@ def _regressor(origin_rotation, origin_xyz, axis, prismatic, gravity, smoothing,
 
 
 @njit(cache=True, nogil=True)  # long-running: other Python threads may go on meanwhile
-def _regressor_batch(origin_rotation, origin_xyz, axis, prismatic, gravity, smoothing,
-                     q, qd, qdd, out):
+def _regressor_batch(packed, axis, prismatic, gravity, smoothing, q, qd, qdd, out):
     n = q.shape[1]
-    rot = np.empty((3, 3))
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
     motion = np.empty((n, 6))
     for k in range(q.shape[0]):
-        _regressor(origin_rotation, origin_xyz, axis, prismatic, gravity, smoothing,
-                   q[k], qd[k], qdd[k], rot, motion, out[k])
+        _regressor(packed, axis, prismatic, gravity, smoothing, q[k], qd[k], qdd[k], rot, pos,
+                   motion, out[k])
 
 
 # The kernels' view of a model, kept per model (RobotModel is immutable): building it takes
-# about three times as long as a whole 6-joint regressor call.
+# about three times as long as a whole 6-joint regressor call. The packed rows are the
+# dynamics' own (``_frames`` reads them); axes, joint types and smoothing velocities are passed
+# as arrays of their own, so that this file depends on no column of that layout.
 _CHAINS = weakref.WeakKeyDictionary()
 
 
 def _chain(model: RobotModel):
     chain = _CHAINS.get(model)
     if chain is None:
-        chain = (np.array([rpy_to_matrix(joint.origin_rpy) for joint in model.joints]),
-                 np.array([joint.origin_xyz for joint in model.joints]),
+        chain = (prepare(model)._packed,
                  np.array([joint.axis for joint in model.joints]),
                  np.array([joint.is_prismatic for joint in model.joints]),
                  np.array(model.gravity, dtype=np.float64))
@@ -245,7 +216,7 @@ def _samples(model: RobotModel, name: str, value) -> np.ndarray:
 
 def _smoothing(model: RobotModel, smoothing_velocity) -> np.ndarray:
     if smoothing_velocity is None:
-        return np.full(model.dof, DEFAULT_SMOOTHING_VELOCITY)
+        return np.array([joint.smoothing_velocity for joint in model.joints])
     smoothing = _vector(model, 'smoothing_velocity', smoothing_velocity)
     if not np.all(np.isfinite(smoothing) & (smoothing > 0.0)):
         raise ValueError(f'smoothing_velocity: must be finite and > 0 [rad/s | m/s], got '
@@ -253,9 +224,68 @@ def _smoothing(model: RobotModel, smoothing_velocity) -> np.ndarray:
     return smoothing
 
 
+# numba's disk cache keys a kernel on the file that defines it, but the kernels above hold
+# compiled copies of the dynamics' _frames, _cross and _rotate_back: after an edit of
+# dynamics.py (its packed layout, say) their cached code would be stale. The first call in a
+# process therefore compares Y pi with the RNEA on a fixed chain and recompiles on a mismatch.
+_CHECKED = []
+
+
+def _checked_kernels():
+    if _CHECKED:
+        return
+    model = make_model([
+        make_joint('a', 'revolute', (0.3, -0.5, 0.8), 1.3, origin_xyz=(0.1, -0.2, 0.3),
+                   origin_rpy=(0.4, -0.3, 0.2), com=(0.05, 0.1, -0.2),
+                   inertia={'ixx': 0.2, 'iyy': 0.3, 'izz': 0.4, 'ixy': 0.01}, armature=0.1,
+                   viscous_friction=0.2, coulomb_friction=0.3),
+        make_joint('b', 'prismatic', (-0.2, 0.6, 0.1), 0.7, origin_xyz=(0.3, 0.1, -0.1),
+                   origin_rpy=(-0.2, 0.5, 0.1), com=(0.2, -0.1, 0.1),
+                   inertia={'ixx': 0.1, 'iyy': 0.2, 'izz': 0.15, 'iyz': -0.01},
+                   viscous_friction=0.5, smoothing_velocity=0.5),
+    ], gravity=(0.5, -3.0, -9.0), source='<regressor check>')
+    q, qd, qdd = np.array([0.7, 0.2]), np.array([-0.4, 0.9]), np.array([1.1, -0.6])
+    expected = inverse_dynamics(model, q, qd, qdd)
+    for attempt in range(2):
+        regressor = _batch(model, q[None], qd[None], qdd[None], _smoothing(model, None))[0]
+        if np.allclose(regressor @ model_to_parameter_vector(model), expected, rtol=1e-12,
+                       atol=1e-12):
+            _CHECKED.append(True)
+            return
+        if attempt == 0:
+            _regressor.recompile()
+            _regressor_batch.recompile()
+    raise RuntimeError('the compiled regressor disagrees with the RNEA even after recompiling '
+                       '(delete the __pycache__ directories of inverse_dynamics)')
+
+
+def _batch(model: RobotModel, q, qd, qdd, smoothing) -> np.ndarray:
+    out = np.empty((q.shape[0], model.dof, parameter_count(model)))
+    _regressor_batch(*_chain(model), smoothing, q, qd, qdd, out)
+    return out
+
+
+def kernels_cached() -> bool:
+    """
+    Return whether numba's disk cache holds the regressor's compiled kernels.
+
+    :return: false when the first regressor call will compile (some seconds).
+    """
+    try:
+        return all(kernel._cache._cache_file._load_index()
+                   for kernel in (_regressor, _regressor_batch))
+    except (AttributeError, OSError, TypeError, ValueError):
+        return True  # numba's cache internals moved: stay quiet rather than fail
+
+
+def compile_kernels():
+    """Compile the regressor's kernels (or load them from the disk cache), and check them."""
+    _checked_kernels()
+
+
 def parameter_count(model: RobotModel) -> int:
     """
-    Return P, the length of the parameter vector: 10 per link and 3 per actuator.
+    Return P, the length of the parameter vector: 10 per link and 3 per drive.
 
     :param model: the robot.
     :return: 13 N for N joints.
@@ -283,24 +313,23 @@ def parameter_names(model: RobotModel) -> Tuple[str, ...]:
 
 def torque_regressor(model: RobotModel, q, qd, qdd, smoothing_velocity=None) -> np.ndarray:
     """
-    Return the regressor Y(q, qd, qdd) with tau = Y pi (gravity included).
+    Return the regressor Y(q, qd, qdd) with tau = Y pi (gravity and friction included).
 
-    :param model: the robot (its kinematics and gravity; its inertial values are not used).
+    :param model: the robot (its kinematics, gravity and smoothing velocities; its inertial
+        and drive values are not used).
     :param q: joint positions [rad | m], model joint order.
     :param qd: joint velocities [rad/s | m/s].
     :param qdd: joint accelerations [rad/s^2 | m/s^2].
     :param smoothing_velocity: per joint s_i [rad/s | m/s] of the Coulomb column
-        tanh(qd_i / s_i); ``None`` for 0.01 each.
+        tanh(qd_i / s_i); ``None`` for each joint's ``smoothing_velocity``.
     :return: Y, shape (N, 13 N), columns as :func:`parameter_names` (row i in [N m | N] per
         unit of each parameter).
     """
     q, qd, qdd = (_vector(model, name, value)
                   for name, value in (('q', q), ('qd', qd), ('qdd', qdd)))
     smoothing = _smoothing(model, smoothing_velocity)
-    out = np.empty((model.dof, parameter_count(model)))
-    _regressor(*_chain(model), smoothing, q, qd, qdd, np.empty((3, 3)),
-               np.empty((model.dof, 6)), out)
-    return out
+    _checked_kernels()
+    return _batch(model, q[None], qd[None], qdd[None], smoothing)[0]
 
 
 def torque_regressor_batch(model: RobotModel, q, qd, qdd, smoothing_velocity=None):
@@ -317,7 +346,7 @@ def torque_regressor_batch(model: RobotModel, q, qd, qdd, smoothing_velocity=Non
     :param q: joint positions, shape (samples, N) [rad | m].
     :param qd: joint velocities, shape (samples, N) [rad/s | m/s].
     :param qdd: joint accelerations, shape (samples, N) [rad/s^2 | m/s^2].
-    :param smoothing_velocity: per joint s_i [rad/s | m/s]; ``None`` for 0.01 each.
+    :param smoothing_velocity: per joint s_i [rad/s | m/s]; ``None`` for each joint's own.
     :return: Y, shape (samples, N, 13 N).
     """
     q, qd, qdd = (_samples(model, name, value)
@@ -325,65 +354,70 @@ def torque_regressor_batch(model: RobotModel, q, qd, qdd, smoothing_velocity=Non
     if not q.shape == qd.shape == qdd.shape:
         raise ValueError(f'q, qd, qdd: shapes differ: {q.shape}, {qd.shape}, {qdd.shape}')
     smoothing = _smoothing(model, smoothing_velocity)
-    out = np.empty((q.shape[0], model.dof, parameter_count(model)))
-    _regressor_batch(*_chain(model), smoothing, q, qd, qdd, out)
-    return out
+    _checked_kernels()
+    return _batch(model, q, qd, qdd, smoothing)
 
 
-def model_to_parameter_vector(model: RobotModel, armature=None, viscous=None,
-                              coulomb=None) -> np.ndarray:
+def link_bodies(model: RobotModel):
     """
-    Return the parameter vector pi of a model's links and of the given actuator values.
-
-    The model holds no actuator values yet, so they are arguments, zero when left out.
+    Return each link's (mass [kg], com [m], inertia about the com [kg m^2]), payload merged.
 
     :param model: the robot.
-    :param armature: per joint J_i [kg m^2 | kg]; ``None`` for zeros.
-    :param viscous: per joint viscous friction F_v,i [N m s/rad | N s/m]; ``None`` for zeros.
-    :param coulomb: per joint Coulomb friction F_c,i [N m | N]; ``None`` for zeros.
+    :return: a list of N tuples, in the joint frames.
+    """
+    payload = model.payload
+    bodies = []
+    for index, joint in enumerate(model.joints):
+        body = (joint.mass, joint.com, joint.inertia)
+        if payload is not None and payload.joint == index:
+            body = combine_bodies((body, (payload.mass, payload.com, payload.inertia)))
+        bodies.append(body)
+    return bodies
+
+
+def model_to_parameter_vector(model: RobotModel) -> np.ndarray:
+    """
+    Return the parameter vector pi of a model: its links (payload merged) and its drives.
+
+    ``torque_regressor(model, q, qd, qdd) @ model_to_parameter_vector(model)`` is
+    ``inverse_dynamics(model, q, qd, qdd)`` (friction included) to rounding.
+
+    :param model: the robot.
     :return: pi, shape (13 N,), in the order of :func:`parameter_names`.
     """
     n = model.dof
     pi = np.zeros(parameter_count(model))
-    for j, joint in enumerate(model.joints):
-        com = joint.com
-        inertia = joint.inertia + joint.mass * (com @ com * np.eye(3) - np.outer(com, com))
+    for j, (mass, com, inertia) in enumerate(link_bodies(model)):
+        com = np.asarray(com, dtype=float)
+        inertia = inertia + mass * (com @ com * np.eye(3) - np.outer(com, com))
         link = pi[LINK_PARAMETERS * j:LINK_PARAMETERS * (j + 1)]
-        link[0] = joint.mass
-        link[1:4] = joint.mass * com
+        link[0] = mass
+        link[1:4] = mass * com
         link[4:] = [inertia[entry] for entry in _INERTIA_ENTRIES]
     actuators = pi[LINK_PARAMETERS * n:].reshape(n, ACTUATOR_PARAMETERS)
-    for column, (name, value) in enumerate(
-            (('armature', armature), ('viscous', viscous), ('coulomb', coulomb))):
-        if value is not None:
-            actuators[:, column] = _vector(model, name, value)
+    for row, joint in zip(actuators, model.joints):
+        row[:] = joint.armature, joint.viscous_friction, joint.coulomb_friction
     return pi
 
 
-class ActuatedModel(NamedTuple):
-    """A robot model with the actuator values that :class:`RobotModel` does not hold (yet)."""
-
-    model: RobotModel
-    armature: np.ndarray  # per joint [kg m^2 | kg]
-    viscous: np.ndarray   # per joint [N m s/rad | N s/m]
-    coulomb: np.ndarray   # per joint [N m | N]
-
-
-def model_from_parameter_vector(model: RobotModel, pi) -> ActuatedModel:
+def model_from_parameter_vector(model: RobotModel, pi) -> RobotModel:
     """
-    Return a model with the kinematics of ``model`` and the link parameters of ``pi``.
+    Return the robot of ``model`` with the link and drive parameters of ``pi``.
 
     Link j gets mass m, centre of mass c = h / m and inertia about the CoM
     I - m (|c|^2 E - c c^T); m = 0 with h = 0 is a massless link (its inertia must then be 0).
-    The new model is validated by :func:`model_from_parameters`, like any other.
+    Joint i gets the armature, viscous and Coulomb friction of ``pi``. The kinematics, gravity,
+    effort limits and smoothing velocities are those of ``model``; there is no payload (a
+    payload of ``model`` is part of its link's parameters). The new model is validated by
+    :func:`inverse_dynamics.model.model_from_parameters`, like any other.
 
-    :param model: the robot whose kinematics, gravity and effort limits to keep.
+    :param model: the robot whose kinematics, gravity, effort limits and smoothing velocities
+        to keep.
     :param pi: the parameter vector, shape (13 N,), in the order of :func:`parameter_names`.
-    :return: an :class:`ActuatedModel`: the model (source ``'parameter vector'``) and the
-        armature, viscous and Coulomb arrays of ``pi``.
+    :return: a :class:`RobotModel` (source ``'parameter vector'``).
     :raises ConfigError: if ``pi`` is not physically consistent (m < 0, m = 0 with h != 0, the
-        inertia about the CoM not positive semi-definite, an actuator value < 0), naming
-        the link or joint and the reason.
+        inertia about the CoM not positive semi-definite, a drive value < 0, a non-finite
+        value), naming the joint and the parameter as the model's checks do.
     """
     count = parameter_count(model)
     pi = np.ascontiguousarray(pi, dtype=np.float64)
@@ -392,6 +426,7 @@ def model_from_parameter_vector(model: RobotModel, pi) -> ActuatedModel:
                          f'{pi.shape}')
     n = model.dof
     parameters = {'joints': list(model.joint_names), 'gravity': model.gravity.tolist()}
+    actuators = pi[LINK_PARAMETERS * n:].reshape(n, ACTUATOR_PARAMETERS)
     for j, joint in enumerate(model.joints):
         link = pi[LINK_PARAMETERS * j:LINK_PARAMETERS * (j + 1)]
         mass = float(link[0])
@@ -400,34 +435,33 @@ def model_from_parameter_vector(model: RobotModel, pi) -> ActuatedModel:
         for value, (row, col) in zip(link[4:], _INERTIA_ENTRIES):
             inertia[row, col] = inertia[col, row] = value
         if mass == 0.0:
+            # The model cannot say this: it has no first moment, only a CoM.
             if np.any(first_moment):
                 raise ConfigError(
                     f'{PARAMETER_VECTOR_SOURCE}: {joint.name}.mcx, .mcy, .mcz: must be zero for '
                     f'a massless link (m = 0), got {first_moment.tolist()}')
             com = np.zeros(3)
-        else:
+        elif mass > 0.0:
             com = first_moment / mass
             inertia -= (first_moment @ first_moment * np.eye(3)
                         - np.outer(first_moment, first_moment)) / mass
+        else:
+            com = np.zeros(3)  # the model's check of the mass says what is wrong
+        name = joint.name
         parameters.update({
-            f'{joint.name}.type': joint.joint_type,
-            f'{joint.name}.axis': joint.axis.tolist(),
-            f'{joint.name}.origin_xyz': joint.origin_xyz.tolist(),
-            f'{joint.name}.origin_rpy': joint.origin_rpy.tolist(),
-            f'{joint.name}.mass': mass,
-            f'{joint.name}.com': com.tolist(),
+            f'{name}.type': joint.joint_type,
+            f'{name}.axis': joint.axis.tolist(),
+            f'{name}.origin_xyz': joint.origin_xyz.tolist(),
+            f'{name}.origin_rpy': joint.origin_rpy.tolist(),
+            f'{name}.mass': mass,
+            f'{name}.com': com.tolist(),
+            f'{name}.armature': float(actuators[j, 0]),
+            f'{name}.friction.viscous': float(actuators[j, 1]),
+            f'{name}.friction.coulomb': float(actuators[j, 2]),
+            f'{name}.friction.smoothing_velocity': joint.smoothing_velocity,
         })
-        parameters.update({f'{joint.name}.inertia.{key}': float(inertia[entry])
+        parameters.update({f'{name}.inertia.{key}': float(inertia[entry])
                            for entry, key in _MODEL_INERTIA_KEYS.items()})
         if math.isfinite(joint.effort_limit):
-            parameters[f'{joint.name}.effort_limit'] = joint.effort_limit
-    actuators = pi[LINK_PARAMETERS * n:].reshape(n, ACTUATOR_PARAMETERS)
-    for (j, column), value in np.ndenumerate(actuators):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise ConfigError(
-                f'{PARAMETER_VECTOR_SOURCE}: {model.joint_names[j]}.'
-                f'{ACTUATOR_PARAMETER_NAMES[column]}: must be finite and >= 0, '
-                f'got {float(value)!r}')
-    return ActuatedModel(model_from_parameters(parameters, source=PARAMETER_VECTOR_SOURCE),
-                         armature=actuators[:, 0].copy(), viscous=actuators[:, 1].copy(),
-                         coulomb=actuators[:, 2].copy())
+            parameters[f'{name}.effort_limit'] = joint.effort_limit
+    return model_from_parameters(parameters, source=PARAMETER_VECTOR_SOURCE)
