@@ -45,6 +45,7 @@ setup(
             'inverse_dynamics_node = inverse_dynamics.cli:node_main',
             'compute_torques = inverse_dynamics.compute_torques:main',
             'urdf_to_params = inverse_dynamics.urdf_to_params:main',
+            'identify_dynamics = inverse_dynamics.identify_dynamics:main',
         ],
     },
 )
