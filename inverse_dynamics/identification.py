@@ -925,7 +925,7 @@ def excitation_trajectory(model: RobotModel, duration: float, rate: float,
     scipy = _scipy()
     periods = max(1, math.ceil(duration / LONGEST_PERIOD - 1e-9))
     period = duration / periods
-    grid = np.linspace(0.0, period, 1001)
+    grid = np.linspace(0.0, period, 4001)  # for the extremes of up to ~10 harmonics
     samples = np.linspace(0.0, period, 200, endpoint=False)
     dof = model.dof
     rng = np.random.default_rng(seed)
