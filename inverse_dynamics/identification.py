@@ -89,7 +89,10 @@ SCIPY_HINT = ('the identification needs scipy: pip install scipy (or run make in
               'inverse_dynamics repository)')
 PRIOR_WEIGHT = 1.0
 RANK_TOLERANCE = 1e-6  # relative residual below which a unit-norm column is dependent
-ZERO_COLUMN = 1e-10  # a column below this times the largest column norm has no effect
+# A parameter has no effect when its column times its scale sigma_i (an effort) is below this
+# share of the measured efforts (rounding: the velocity columns of a robot at rest, say).
+ZERO_EFFECT = 1e-9
+ZERO_COLUMN = 1e-10  # of an excitation: a column below this times the largest one is zero
 MIN_SAMPLES = 10
 BARRIER_FINAL = 1e-9  # the last weight of the log barrier of the physical set
 # Coefficients of a regrouping (between unit-norm columns) below this are rounding: the
@@ -319,7 +322,8 @@ def base_parameters(data: RegressionData, model: RobotModel, free,
     :param model: the robot (for the parameter names).
     :param free: boolean mask (length P) of the parameters to identify (:func:`free_mask`).
     :param tolerance: relative residual of a unit-norm column below which it depends on the
-        columns kept before it.
+        columns kept before it. A column whose effect (its norm times the parameter's scale,
+        :func:`prior_scales`) is below :data:`ZERO_EFFECT` of the measured efforts' has none.
     :return: the :class:`BaseParameters`; rank 0 if no free column acts.
     """
     scipy = _scipy()
@@ -329,8 +333,8 @@ def base_parameters(data: RegressionData, model: RobotModel, free,
     stacked = data.stacked()[:, :count]
     columns = stacked[:, free]
     norms = np.linalg.norm(columns, axis=0)
-    largest = float(norms.max()) if len(norms) else 0.0
-    acting = norms > ZERO_COLUMN * largest if largest > 0.0 else np.zeros(len(free), bool)
+    efforts = math.sqrt(data.samples * float(np.square(data.effort_rms).sum()))
+    acting = norms * prior_scales(model, data)[free] > ZERO_EFFECT * max(efforts, 1e-300)
     no_effect = tuple(int(index) for index in free[~acting])
     indices = free[acting]
     unit = columns[:, acting] / norms[acting]
@@ -800,10 +804,11 @@ def default_limits(model: RobotModel, known: Optional[Dict[str, Tuple[float, flo
     for joint, (lower, upper, velocity) in zip(model.joints, rows):
         if not (math.isfinite(lower) and math.isfinite(upper) and lower < upper):
             raise ConfigError(f'{source or "limits"}: {joint.name}: the position limits must be '
-                              f'finite with lower < upper, got {lower!r}, {upper!r}')
+                              f'finite with lower < upper, got {float(lower)!r}, '
+                              f'{float(upper)!r}')
         if not (math.isfinite(velocity) and velocity > 0.0):
             raise ConfigError(f'{source or "limits"}: {joint.name}: the velocity limit must be '
-                              f'finite and > 0, got {velocity!r}')
+                              f'finite and > 0, got {float(velocity)!r}')
     return JointLimits(lower=rows[:, 0], upper=rows[:, 1], velocity=rows[:, 2],
                        sources=tuple(sources))
 
