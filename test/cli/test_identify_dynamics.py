@@ -230,7 +230,7 @@ def test_bad_inputs_give_one_line_and_exit_1(recordings, capsys, kind, options, 
     (['--params-file', PLANAR, '--excite', 'x.csv', '--duration', '5', '--rate', '0'],
      '--rate: must be > 0 [Hz], got 0.0'),
     (['--params-file', PLANAR, '--excite', 'x.csv', '--duration', '5', '--limits', '-1:1'],
-     "--limits: expected 2 entries LOWER:UPPER[:VELOCITY] (joints shoulder, elbow), got 1: "
+     '--limits: expected 2 entries LOWER:UPPER[:VELOCITY] (joints shoulder, elbow), got 1: '
      "'-1:1'"),
     (['--params-file', PLANAR, '--excite', 'x.csv', '--duration', '5', '--limits',
       '-1:1,1:-1'], '--limits: elbow: the position limits must be finite with lower < upper, '
