@@ -15,6 +15,7 @@
 """The identify_dynamics tool: excite, record (simulated), identify, use; and its errors."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -24,7 +25,7 @@ from inverse_dynamics.identify_dynamics import main
 from inverse_dynamics.recording import read_recording, write_csv
 import numpy as np
 import pytest
-from support import CONFIG, console_script
+from support import CONFIG, console_script, ROOT
 
 PLANAR = str(CONFIG / 'planar_2r.yaml')
 SIGMA = 0.05
@@ -292,3 +293,33 @@ def test_a_missing_optional_library_says_what_to_install(planar_run, tmp_path, m
     assert result.returncode == 1
     assert result.stderr.strip().splitlines()[-1] == f'identify_dynamics: error: {message}'
     assert 'Traceback' not in result.stderr
+
+
+def test_the_walk_through_in_the_doc_runs_as_written():
+    # doc/identification.md: sh blocks run in order in one shell (source lines carry over),
+    # the python block runs from the repository root, and the text block after the identify
+    # command is part of what it prints.
+    document = (ROOT / 'doc' / 'identification.md').read_text()
+    blocks = re.findall(r'^```([a-z]*)\n(.*?)^```\n', document, flags=re.S | re.M)
+    state, outputs = '', []
+    for language, text in blocks:
+        if language == 'python':
+            result = subprocess.run([sys.executable, '-c', text], cwd=ROOT, capture_output=True,
+                                    text=True, timeout=300)
+            assert result.returncode == 0, result.stderr
+        elif language == 'sh':
+            for command in text.replace('\\\n', ' ').splitlines():
+                command = command.strip()
+                if not command or command.startswith('#'):
+                    continue
+                if command.startswith(('source ', 'export ')):
+                    state += command + '\n'
+                    continue
+                result = subprocess.run(['bash', '-e', '-c', state + command], cwd=ROOT,
+                                        capture_output=True, text=True, timeout=300)
+                assert result.returncode == 0, f'{command}:\n{result.stdout}{result.stderr}'
+                outputs.append(result.stdout)
+        elif language == 'text':
+            assert text in outputs[-1], outputs[-1]
+    assert len(outputs) == 3
+    assert load_model('/tmp/identified.yaml').joint_names == ('shoulder', 'elbow')
