@@ -46,6 +46,7 @@ setup(
             'compute_torques = inverse_dynamics.compute_torques:main',
             'urdf_to_params = inverse_dynamics.urdf_to_params:main',
             'torque_profile = inverse_dynamics.torque_profile:main',
+            'identify_dynamics = inverse_dynamics.identify_dynamics:main',
         ],
     },
 )
