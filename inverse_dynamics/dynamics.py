@@ -616,6 +616,11 @@ class PreparedModel:
         self._packed = _pack(model)
         self._gravity = model.gravity
 
+    @property
+    def packed(self) -> np.ndarray:
+        """Return the packed rows, for kernels of other modules built on _frames (not to write)."""
+        return self._packed
+
     def inverse_dynamics_into(self, q, qd, qdd, friction_qd, tau, include_gravity: bool = True):
         """
         Write tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f into ``tau`` (unchecked).

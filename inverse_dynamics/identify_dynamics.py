@@ -36,7 +36,7 @@ import os
 import sys
 from xml.etree import ElementTree
 
-from inverse_dynamics import dynamics, regressor
+from inverse_dynamics import dynamics
 from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.identification import (
     default_limits, excitation_trajectory, format_combination, GROUPS, identify, MIN_SAMPLES,
@@ -121,10 +121,10 @@ def main(argv=None) -> int:
 
 
 def _compile():
-    if not (dynamics.kernels_cached() and regressor.kernels_cached()):
+    # The kernels of every module imported: dynamics, regressor, recording.
+    if not dynamics.kernels_cached():
         print(f'{PROGRAM}: {dynamics.COMPILING_MESSAGE}', file=sys.stderr, flush=True)
-    dynamics.compile_kernels()
-    regressor.compile_kernels()
+        dynamics.compile_kernels()
 
 
 # --- Identification -----------------------------------------------------------------------

@@ -69,7 +69,8 @@ import math
 from typing import Tuple
 import weakref
 
-from inverse_dynamics.dynamics import _cross, _frames, _rotate_back, inverse_dynamics, prepare
+from inverse_dynamics.dynamics import (
+    _cross, _frames, _rotate_back, inverse_dynamics, prepare, register_kernels)
 from inverse_dynamics.model import (
     combine_bodies, ConfigError, make_joint, make_model, model_from_parameters, RobotModel)
 from numba import njit
@@ -191,7 +192,7 @@ _CHAINS = weakref.WeakKeyDictionary()
 def _chain(model: RobotModel):
     chain = _CHAINS.get(model)
     if chain is None:
-        chain = (prepare(model)._packed,
+        chain = (prepare(model).packed,
                  np.array([joint.axis for joint in model.joints]),
                  np.array([joint.is_prismatic for joint in model.joints]),
                  np.array(model.gravity, dtype=np.float64))
@@ -265,22 +266,7 @@ def _batch(model: RobotModel, q, qd, qdd, smoothing) -> np.ndarray:
     return out
 
 
-def kernels_cached() -> bool:
-    """
-    Return whether numba's disk cache holds the regressor's compiled kernels.
-
-    :return: false when the first regressor call will compile (some seconds).
-    """
-    try:
-        return all(kernel._cache._cache_file._load_index()
-                   for kernel in (_regressor, _regressor_batch))
-    except (AttributeError, OSError, TypeError, ValueError):
-        return True  # numba's cache internals moved: stay quiet rather than fail
-
-
-def compile_kernels():
-    """Compile the regressor's kernels (or load them from the disk cache), and check them."""
-    _checked_kernels()
+register_kernels((_regressor, _regressor_batch), _checked_kernels)
 
 
 def parameter_count(model: RobotModel) -> int:
