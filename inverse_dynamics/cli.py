@@ -26,6 +26,7 @@ says what to install. Never imports ROS itself.
 import argparse
 import re
 import sys
+import textwrap
 
 # A value that starts like a negative number: -0.5, -.5, -1e-3, -0,0,0
 _NEGATIVE = re.compile(r'-(\d|\.\d)')
@@ -76,13 +77,64 @@ def fail(program: str, error) -> int:
     return 1
 
 
+def node_help() -> str:
+    """Return the text of ``inverse_dynamics_node --help``: usage, topics, parameters."""
+    from inverse_dynamics.options import NODE_OPTIONS, TOPICS
+
+    def wrapped(text, indent):
+        return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
+
+    lines = [
+        'usage: inverse_dynamics_node [-h] [--ros-args [--params-file FILE] [-p NAME:=VALUE] '
+        '[-r FROM:=TO] ...]',
+        '',
+        wrapped('Publish the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f of every '
+                'joint_states message.', ''),
+        '',
+        wrapped('The robot and these parameters come from a parameter file (--params-file '
+                'FILE, e.g. config/seed_robot.yaml; without one the shipped seed robot is '
+                'used, and the node says so) or from -p NAME:=VALUE; with '
+                'model_source:=robot_description, from a URDF on the robot_description topic.',
+                ''),
+        '',
+        'topics:']
+    for topic in TOPICS:
+        role = 'in ' if topic.subscribed else 'out'
+        lines.append(f'  {role} {topic.name:<29} {topic.message_type}')
+        lines.append(wrapped(topic.description, ' ' * 36))
+    lines += ['', 'parameters (besides the robot: joints, gravity, one map per joint):']
+    for option in NODE_OPTIONS:
+        default = repr(option.default) if isinstance(option.default, str) else option.default
+        lines.append(f'  {option.name:<24} default {default}')
+        lines.append(wrapped(option.description, ' ' * 6))
+    lines += ['', 'examples:',
+              '  inverse_dynamics_node --ros-args --params-file config/seed_robot.yaml',
+              '  ros2 run inverse_dynamics inverse_dynamics_node --ros-args -p '
+              'velocity_source:=differentiate -r joint_states:=/arm/joint_states']
+    return '\n'.join(lines) + '\n'
+
+
 def node_main(args=None) -> int:
     """
     Run ``inverse_dynamics_node``, or say in one line what to install if ROS is missing.
 
+    Arguments before ``--ros-args`` are the program's own: ``-h``/``--help`` prints
+    :func:`node_help`; any other is an error that says where ROS arguments go (rclpy would
+    ignore it, and a ``--params-file`` in the wrong place would leave the default robot).
+
     :param args: command-line arguments (default: ``sys.argv``).
     :return: the exit code.
     """
+    arguments = list(sys.argv if args is None else args)[1:]
+    own = arguments[:arguments.index('--ros-args')] if '--ros-args' in arguments else arguments
+    if '-h' in own or '--help' in own:
+        sys.stdout.write(node_help())
+        return 0
+    if own:
+        print(f'inverse_dynamics_node: error: unrecognized arguments: {" ".join(own)} (ROS '
+              'arguments go after --ros-args: inverse_dynamics_node --ros-args --params-file '
+              'FILE -p NAME:=VALUE; see inverse_dynamics_node --help)', file=sys.stderr)
+        return 2
     try:
         from inverse_dynamics.node import main
     except ImportError as error:  # rclpy, a message package or the middleware library

@@ -159,3 +159,35 @@ NODE_OPTIONS = (
 )
 
 NODE_OPTION_NAMES = frozenset(option.name for option in NODE_OPTIONS)
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One topic of the node: its name (relative unless it starts with /), type and role."""
+
+    name: str
+    message_type: str
+    subscribed: bool
+    description: str
+
+
+TOPICS = (
+    Topic('joint_states', 'sensor_msgs/JointState', True,
+          'joint positions (and velocities) by name, in any order'),
+    Topic('joint_trajectory', 'trajectory_msgs/JointTrajectory', True,
+          'planned trajectories whose efforts are to be filled in'),
+    Topic('tip_wrench', 'geometry_msgs/WrenchStamped', True,
+          'a wrench to exert at the tip: J^T w is added (include_wrench)'),
+    Topic('payload', 'geometry_msgs/InertiaStamped', True,
+          'the payload held at the tip (latched; m = 0 removes it)'),
+    Topic('robot_description', 'std_msgs/String', True,
+          'the URDF, with model_source robot_description only'),
+    Topic('joint_torques', 'sensor_msgs/JointState', False,
+          'the efforts by joint name, with the input header'),
+    Topic('effort_commands', 'std_msgs/Float64MultiArray', False,
+          'the efforts in model joint order (forward_command_controller)'),
+    Topic('joint_trajectory_with_effort', 'trajectory_msgs/JointTrajectory', False,
+          "each joint_trajectory with its points' efforts filled in"),
+    Topic('/diagnostics', 'diagnostic_msgs/DiagnosticArray', False,
+          'counters, rates and the input state (diagnostics_period)'),
+)

@@ -205,3 +205,26 @@ def test_bad_gravity_is_rejected(make_node, gravity):
     result = node.set_parameters([Parameter('gravity', value=gravity)])[0]
     assert not result.successful
     assert 'gravity' in result.reason
+
+
+def test_the_nodes_topics_are_those_its_help_lists(make_node):
+    # inverse_dynamics_node --help lists options.TOPICS without importing ROS: they must be the
+    # node's own endpoints (here with every optional one, robot_description included).
+    from inverse_dynamics.options import TOPICS
+
+    node, _ = make_node(PARAMETERS)
+    namespace = node.get_namespace().rstrip('/')
+
+    def resolved(name):
+        return name if name.startswith('/') else f'{namespace}/{name}'
+
+    def endpoints(kind):
+        return {(endpoint.topic_name, endpoint.msg_type.__module__.split('.')[0] + '/'
+                 + endpoint.msg_type.__name__) for endpoint in getattr(node, kind)}
+
+    listed = {(resolved(topic.name), topic.message_type, topic.subscribed) for topic in TOPICS}
+    own = {(name, kind, True) for name, kind in endpoints('subscriptions')}
+    own |= {(name, kind, False) for name, kind in endpoints('publishers')}
+    own -= {('/parameter_events', 'rcl_interfaces/ParameterEvent', False),
+            ('/rosout', 'rcl_interfaces/Log', False)}  # every node's
+    assert own == listed

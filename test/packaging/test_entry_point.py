@@ -12,11 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The node's console script without ROS installed: one line that says what to install."""
+"""The node's console script before ROS starts: its help, misplaced arguments, no ROS installed."""
 
 import subprocess
 import sys
 
+from inverse_dynamics.options import NODE_OPTIONS, TOPICS
+import pytest
 from test_imports import BLOCKED
 
 
@@ -32,3 +34,32 @@ def test_the_node_without_ros_says_what_to_install():
     assert lines[0].endswith(
         'source a ROS 2 Jazzy installation (source /opt/ros/jazzy/setup.bash), or pip install '
         'ros-jazzy-rclpy ros-jazzy-common-interfaces ros-jazzy-rmw-fastrtps-cpp')
+
+
+def _node_main(*arguments):
+    code = (BLOCKED + 'from inverse_dynamics.cli import node_main\n'
+            f'sys.exit(node_main(["inverse_dynamics_node", *{list(arguments)!r}]))\n')
+    return subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          timeout=120)
+
+
+@pytest.mark.parametrize('option', ['--help', '-h'])
+def test_help_lists_every_topic_and_parameter_without_ros(option):
+    result = _node_main(option, '--ros-args', '-p', 'enabled:=false')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith('usage: inverse_dynamics_node [-h] [--ros-args ')
+    words = result.stdout.split()
+    for topic in TOPICS:
+        assert topic.name in words and topic.message_type in words, topic.name
+    for option in NODE_OPTIONS:
+        assert option.name in words, option.name
+
+
+def test_arguments_before_ros_args_are_refused_with_where_they_go():
+    # rclpy would ignore them: the node would start with the default robot.
+    result = _node_main('--params-file', 'robot.yaml')
+    assert result.returncode == 2
+    assert result.stderr == (
+        'inverse_dynamics_node: error: unrecognized arguments: --params-file robot.yaml (ROS '
+        'arguments go after --ros-args: inverse_dynamics_node --ros-args --params-file FILE '
+        '-p NAME:=VALUE; see inverse_dynamics_node --help)\n')

@@ -38,7 +38,8 @@ import seed_case
 pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'inverse_dynamics'
-EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params')
+EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params', 'torque_profile',
+               'identify_dynamics')
 SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
 SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
@@ -76,6 +77,20 @@ def _check_compute_torques(program: Path, parameters_file: Path, env: dict):
     output = json.loads(result.stdout)
     np.testing.assert_allclose(output['tau'], seed_case.C_QD_PLUS_G, rtol=0, atol=1e-8)
     _run([program, '--help'], env=env)
+    return result.stderr
+
+
+def _check_torque_profile(program: Path, parameters_file: Path, directory: Path, env: dict):
+    """Run the installed torque_profile on a small plan; return its stderr."""
+    plan = directory / 'plan.csv'
+    names = [f'position.joint{number}' for number in range(1, 7)]
+    plan.write_text(f'time,{",".join(names)}\n' + ''.join(
+        f'{0.01 * row},{",".join(str(0.1 * row + joint) for joint in range(6))}\n'
+        for row in range(20)))
+    result = _run([program, '--params-file', parameters_file, plan], env=env)
+    rows = [line.split()[0] for line in result.stdout.splitlines()
+            if line.split()[0][5:].isdigit()]
+    assert rows == [f'joint{number}' for number in range(1, 7)], result.stdout
     return result.stderr
 
 
@@ -184,3 +199,12 @@ def test_pip_install_gives_console_scripts(tmp_path):
                                                    share / 'config' / 'seed_robot.yaml', env)
     assert COMPILING not in _check_node_finds_default_robot(
         target / 'bin' / 'inverse_dynamics_node', share, env)
+    # The offline tools' own kernels (the CSV reader's, the summary's) are compiled on their
+    # first run, with the same message, and only then.
+    robot = share / 'config' / 'seed_robot.yaml'
+    assert COMPILING in _check_torque_profile(target / 'bin' / 'torque_profile', robot,
+                                              tmp_path, env)
+    assert COMPILING not in _check_torque_profile(target / 'bin' / 'torque_profile', robot,
+                                                  tmp_path, env)
+    for name in EXECUTABLES:
+        assert 'usage:' in _run([target / 'bin' / name, '--help'], env=env).stdout, name
