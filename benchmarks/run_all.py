@@ -13,16 +13,17 @@
 # limitations under the License.
 
 """
-Run every benchmark (``make bench``): compute, the node end to end, trajectories.
+Run every benchmark (``make bench``): compute, the node end to end, trajectories, offline tools.
 
-Compute side by side with Pinocchio, the node vs a null relay, and planned trajectories
-through the node vs a trajectory relay.
+Compute side by side with Pinocchio, the node vs a null relay, planned trajectories through
+the node vs a trajectory relay, torque_profile vs the bag reader alone, and identify_dynamics.
 
 Prints the machine, one table per benchmark, and as its very last line ``BENCH_JSON {...}``
 with the headline figures and their targets' keys (tau_ratio_vs_pinocchio,
 tau_actuated_ratio_vs_plain, tau_actuated_ratio_vs_pinocchio, mcg_ratio_vs_pinocchio,
 e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay, cpu_ratio_vs_relay,
-rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point, ...).
+rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point,
+profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k, ...).
 Absolute times move between runs on a shared machine; the ratios, measured side by side in
 one run, are the figures to compare.
 
@@ -44,21 +45,11 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ['ROS_DOMAIN_ID'] = '31'
 
 import bench_compute  # noqa: E402 - after the environment above
+import bench_identify  # noqa: E402
 import bench_node  # noqa: E402
+import bench_offline  # noqa: E402
 import bench_trajectory  # noqa: E402
-
-TARGETS = {
-    'tau_ratio_vs_pinocchio': 10.0,
-    'tau_actuated_ratio_vs_plain': 1.1,
-    'tau_actuated_ratio_vs_pinocchio': 2.0,
-    'mcg_ratio_vs_pinocchio': 10.0,
-    'e2e_loss_1khz': 0.0,
-    'e2e_p50_ratio_vs_relay': 1.2,
-    'e2e_p99_ratio_vs_relay': 1.5,
-    'cpu_ratio_vs_relay': 1.3,
-    'rss_growth_mb': 5.0,
-    'trajectory_p50_ratio_vs_relay': 1.5,
-}
+from targets import format_targets  # noqa: E402
 
 
 def _version(distribution):
@@ -127,27 +118,9 @@ def machine_load(before, after):
             'steal_percent': 100.0 * (after[1] - before[1]) / total}
 
 
-def format_targets(summary):
-    """
-    Return the headline figures beside their targets.
-
-    :param summary: the merged summary.
-    :return: a multi-line string.
-    """
-    lines = [f'{"figure":<28}{"value":>10}{"target":>10}  verdict']
-    for key, target in TARGETS.items():
-        value = summary.get(key)
-        if value is None:
-            lines.append(f'{key:<28}{"-":>10}{target:>10g}  not measured')
-            continue
-        verdict = 'meets' if value <= target else 'MISSES'
-        lines.append(f'{key:<28}{value:>10.4g}{target:>10g}  {verdict}')
-    return '\n'.join(lines)
-
-
 def main(argv=None):
     """
-    Run both benchmarks and print the tables and the BENCH_JSON line.
+    Run every benchmark and print the tables and the BENCH_JSON line.
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``).
     :return: the process exit code.
@@ -195,10 +168,18 @@ def main(argv=None):
     print('\n== trajectories over DDS: the node vs a trajectory relay ==', flush=True)
     trajectory = bench_trajectory.run(arguments.trajectories, log=log)
     print(bench_trajectory.format_table(trajectory))
+    print('\n== offline: torque_profile from CSV and bags ==', flush=True)
+    offline = bench_offline.run(log=log)
+    print(bench_offline.format_table(offline))
+    print('\n== offline: identify_dynamics, UR5, 20 000 samples ==', flush=True)
+    identification = bench_identify.run()
+    print(bench_identify.format_table(identification))
 
     summary = dict(compute['summary'])
     summary.update(node['summary'])
     summary.update(trajectory['summary'])
+    summary.update(offline)
+    summary['identify_seconds_20k'] = identification['identify_seconds_20k']
     summary['machine_cores'] = os.cpu_count()
     summary['load_average_start'] = about['load_average']
     summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())
