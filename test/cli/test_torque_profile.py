@@ -776,7 +776,8 @@ def test_the_motor_sizing_walk_through_runs_as_written(tmp_path):
 
     # The commands run from the repository root; here a copy of its layout, so that the plot
     # they make is compared with the committed one instead of overwriting it.
-    (tmp_path / 'config').symlink_to(ROOT / 'config')
+    for name in ('config', 'scripts'):
+        (tmp_path / name).symlink_to(ROOT / name)
     (tmp_path / '.venv').symlink_to(sys.prefix)
     (tmp_path / 'doc').mkdir()
     state = ''
