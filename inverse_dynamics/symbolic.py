@@ -45,9 +45,10 @@ digits). Nothing here can run into the open-ended search of ``sympy.simplify``, 
 seed robot the result is the document's form (C12 = -a1 sin(q2) (qd1 + qd2) K').
 
 Numbers are exact: the decimal a float prints as (0.1 is 1/10); rotation and axis entries
-within 1e-15 of an integer are that integer (cos(pi/2) is 0). A tilted axis or rpy angle other
-than a multiple of pi/2 gives entries that are orthonormal only to 1e-16, so for such a model
-terms below ``CHOP`` times the largest coefficient of their entry are dropped as noise.
+within ``SNAP_TOLERANCE`` (1e-9) of an integer are that integer (cos(pi/2) is 0, also for a
+URDF's rpy 1.57079632679). A tilted axis or an rpy angle other than a multiple of pi/2 gives
+entries that are orthonormal only to 1e-16, so for such a model terms below ``CHOP`` times the
+largest coefficient of their entry are dropped as noise.
 
 With ``symbolic_parameters``, every non-zero mass, origin and centre-of-mass component and
 inertia entry becomes a real symbol named after its key, joints numbered from 1 (joint names
@@ -69,6 +70,7 @@ key                                symbols               unit
 
 from dataclasses import dataclass
 from decimal import Decimal
+import math
 import time
 from types import MappingProxyType
 from typing import Callable, List, Mapping, Optional, Tuple
@@ -79,8 +81,10 @@ from inverse_dynamics.model import rpy_to_matrix
 # Above this many joints the derivation warns that it may take long: the terms of a generic
 # chain multiply by about six per joint.
 LARGE_MODEL_DOF = 7
-# Rotation and axis entries this close to an integer are that integer (rounding of cos, sin).
-SNAP_TOLERANCE = 1e-15
+# Rotation and axis entries this close to an integer are that integer: cos(pi/2) rounds to
+# 6e-17, and URDF files write pi/2 as 1.57079632679 (cos = 5e-12). Exact entries keep the
+# expressions short; the model changes by at most this much.
+SNAP_TOLERANCE = 1e-9
 # Relative size of the terms dropped as rounding noise in models with non-integer rotations.
 CHOP = 1e-14
 # A coefficient is factored for display if it has at most this many terms and digits (in any
@@ -252,17 +256,15 @@ class _Algebra:
     def __init__(self, sp, model: RobotModel, q, qd, parameter_symbols, chop: bool):
         from sympy.polys.domains import QQ
         from sympy.polys.rings import PolyRing
-        from sympy.simplify.fu import TR8
 
         self.sp = sp
-        self.fourier_of = TR8
         self.noise = QQ.from_sympy(_exact(sp, CHOP)) if chop else None
         trig = []
-        self.trig_functions = []
+        self.angles = []
         for angle, joint in zip(q, model.joints):
             if not joint.is_prismatic:
                 trig += [sp.Dummy(f'sin_{angle}'), sp.Dummy(f'cos_{angle}')]
-                self.trig_functions += [sp.sin(angle), sp.cos(angle)]
+                self.angles.append(angle)
         self.trig_count = len(trig)
         slides = [angle for angle, joint in zip(q, model.joints) if joint.is_prismatic]
         self.ring = PolyRing(trig + slides + list(qd) + list(parameter_symbols), QQ)
@@ -302,14 +304,41 @@ class _Algebra:
                            - self.sin[i] * polynomial.diff(self.cos[i]))
 
     def _fourier(self, exponents):
-        """Return [(sin or cos of a joint-angle combination, rational)] of a trig monomial."""
-        if exponents not in self.fourier_cache:
-            sp = self.sp
-            product = sp.Mul(*(function ** power for function, power
-                               in zip(self.trig_functions, exponents)))
-            series = sp.expand(self.fourier_of(product)).as_coefficients_dict()
-            self.fourier_cache[exponents] = [(function, self.ring(weight))
-                                             for function, weight in series.items()]
+        """
+        Return [(sin or cos of an integer combination of angles, ring weight)] of a monomial.
+
+        With z = exp(i q): sin q = (z - 1/z) / 2i and cos q = (z + 1/z) / 2, so
+        prod_j sin^a_j cos^b_j is (-i)^A 2^-(A + B) times a Laurent polynomial in the z_j with
+        binomial coefficients (A = sum a_j, B = sum b_j); z^k and z^-k pair into cos(k.q),
+        or sin(k.q) when A is odd.
+        """
+        if exponents in self.fourier_cache:
+            return self.fourier_cache[exponents]
+        sp = self.sp
+        series = {(): 1}
+        for sine, cosine in zip(exponents[0::2], exponents[1::2]):
+            powers = {}
+            for t in range(sine + 1):
+                for u in range(cosine + 1):
+                    power = sine + cosine - 2 * (t + u)
+                    powers[power] = (powers.get(power, 0)
+                                     + (-1) ** t * math.comb(sine, t) * math.comb(cosine, u))
+            series = {key + (power,): value * weight for key, value in series.items()
+                      for power, weight in powers.items()}
+        odd = sum(exponents[0::2]) % 2
+        sign = (-1) ** (sum(exponents[0::2]) // 2)
+        scale = sp.Rational(sign, 2 ** sum(exponents))
+        function = sp.sin if odd else sp.cos
+        terms = {}
+        for key, value in series.items():
+            if value == 0 or next((k for k in key if k), 0) < 0:
+                continue  # the pair of z^k is z^-k, counted with it
+            angle = sp.Add(*(k * angle for k, angle in zip(key, self.angles)))
+            weight, term = (scale * value * (2 if any(key) else 1)
+                            * function(angle)).as_coeff_Mul()
+            terms[term] = terms.get(term, 0) + weight
+        self.fourier_cache[exponents] = [(term, self.ring(weight))
+                                         for term, weight in terms.items() if weight != 0]
         return self.fourier_cache[exponents]
 
     def expression(self, polynomial):
@@ -625,6 +654,11 @@ def _readable(sp, expr):
     return expr.xreplace(replacements)
 
 
+def _expect(result, kind):
+    if not isinstance(result, kind):
+        raise TypeError(f'result: expected a {kind.__name__}, got {type(result).__name__}')
+
+
 def _index(i: int, j: Optional[int], dof: int) -> str:
     """Return the 1-based subscript of an entry: '12', or '1,12' beyond nine joints."""
     if j is None:
@@ -674,7 +708,9 @@ def dynamics_text(result: SymbolicDynamics) -> str:
 
     :param result: from :func:`symbolic_dynamics`.
     :return: the text, lines joined by newlines (no trailing newline).
+    :raises TypeError: if ``result`` is not a :class:`SymbolicDynamics`.
     """
+    _expect(result, SymbolicDynamics)
     sp = require_sympy()
     lines = _legend(result)
     lines += _entry_lines(sp, 'M (symmetric: Mji = Mij; entries not listed are 0):',
@@ -726,7 +762,9 @@ def dynamics_latex(result: SymbolicDynamics) -> str:
 
     :param result: from :func:`symbolic_dynamics`.
     :return: the LaTeX text (no trailing newline).
+    :raises TypeError: if ``result`` is not a :class:`SymbolicDynamics`.
     """
+    _expect(result, SymbolicDynamics)
     sp = require_sympy()
     entries = (_entries(sp, 'M', result.mass_matrix, symmetric=True)
                + _entries(sp, 'C', result.coriolis_matrix)
@@ -749,14 +787,17 @@ def dynamics_dict(result: SymbolicDynamics) -> dict:
     """
     Return M, C and g as nested lists of strings (``str`` of each exact entry), ready for JSON.
 
-    ``sympy.sympify(text, locals=result.symbols)`` gives back the entry exactly; the symbols
-    are real, so without ``locals`` sympify makes symbols of the same names without that
-    assumption.
+    ``sympy.sympify(text, locals=result.symbols)`` gives back an expression equal to the entry
+    (their difference expands to 0; sympify regroups numbers, 981*(a + b) into 981*a + 981*b).
+    The symbols are real: without ``locals``, sympify makes symbols of the same names without
+    that assumption, which sympy treats as different symbols.
 
     :param result: from :func:`symbolic_dynamics`.
     :return: ``{'joint_names', 'M' (N x N), 'C' (N x N), 'g' (N), 'symbols': {'q', 'qd',
         'parameters': {name: {'key', 'value'}}}}``.
+    :raises TypeError: if ``result`` is not a :class:`SymbolicDynamics`.
     """
+    _expect(result, SymbolicDynamics)
     return {'joint_names': list(result.joint_names),
             'M': _strings(result.mass_matrix),
             'C': _strings(result.coriolis_matrix),
@@ -778,7 +819,9 @@ def jacobians_text(result: SymbolicJacobians) -> str:
 
     :param result: from :func:`symbolic_jacobians`.
     :return: the text, lines joined by newlines (no trailing newline).
+    :raises TypeError: if ``result`` is not a :class:`SymbolicJacobians`.
     """
+    _expect(result, SymbolicJacobians)
     sp = require_sympy()
     lines = _legend(result)
     for i, (centre, linear, angular) in enumerate(zip(result.centres_of_mass, result.linear,
@@ -796,7 +839,9 @@ def jacobians_latex(result: SymbolicJacobians) -> str:
 
     :param result: from :func:`symbolic_jacobians`.
     :return: the LaTeX text (no trailing newline).
+    :raises TypeError: if ``result`` is not a :class:`SymbolicJacobians`.
     """
+    _expect(result, SymbolicJacobians)
     sp = require_sympy()
     names = _latex_names(result)
     rows = []
@@ -815,7 +860,9 @@ def jacobians_dict(result: SymbolicJacobians) -> dict:
     :param result: from :func:`symbolic_jacobians`.
     :return: ``{'joint_names', 'links': [{'joint', 'com' (3), 'Jv' (3 x N), 'Jw' (3 x N)}],
         'symbols'}`` (``symbols`` as in :func:`dynamics_dict`).
+    :raises TypeError: if ``result`` is not a :class:`SymbolicJacobians`.
     """
+    _expect(result, SymbolicJacobians)
     links = [{'joint': name, 'com': [row[0] for row in _strings(centre)],
               'Jv': _strings(linear), 'Jw': _strings(angular)}
              for name, centre, linear, angular in zip(

@@ -275,6 +275,46 @@ def test_json_strings_parse_back_to_the_same_expressions(derived, name, symbolic
         assert_same(parse(link['Jw']), angular)
 
 
+def test_mass_matrix_depends_only_on_the_joints_it_should(derived):
+    # M never depends on q1, and M_NN is a constant (Spong et al. 2006, sec. 7.4)
+    for symbolic_parameters in (False, True):
+        _, result, _ = derived['random', symbolic_parameters]
+        assert result.q[0] not in result.mass_matrix.free_symbols
+        assert not result.mass_matrix[3, 3].free_symbols & set(result.q)
+
+
+def test_rounding_noise_leaves_no_terms():
+    # A last link with its CoM on its joint axis and an isotropic inertia looks the same at any
+    # q4, so M does not depend on q4. The chain's tilted axes and rpy angles make rotations that
+    # are orthonormal to 1e-16 only; without dropping that noise, 1e-17 cos(q4) terms remain.
+    parameters = parameters_of(random_four_joint_chain())
+    parameters['d.com'] = [0.0, 0.0, 0.0]
+    parameters.update({f'd.inertia.{key}': value for key, value in (
+        ('ixx', 0.2), ('ixy', 0.0), ('ixz', 0.0), ('iyy', 0.2), ('iyz', 0.0), ('izz', 0.2))})
+    model = model_from_parameters(parameters, 'symmetric last link')
+    result = symbolic.symbolic_dynamics(model)
+    assert result.q[3] not in result.mass_matrix.free_symbols
+    evaluate = numeric(result, [result.mass_matrix])
+    for q in ([0.3, -0.2, 1.2, 0.4], [-1.0, 0.5, 2.0, -2.5]):
+        assert_close(evaluate(q, [0.0] * 4)[0], mass_matrix(model, q))
+
+
+def test_urdf_rounded_right_angles_are_exact():
+    # URDF files write pi/2 as 1.57079632679: the rotation entries are taken as 0 and 1.
+    parameters = parameters_of(load_model(CONFIG / 'planar_2r.yaml'))
+    parameters['elbow.origin_rpy'] = [math.pi / 2, 0.0, 0.0]
+    exact = symbolic.symbolic_dynamics(model_from_parameters(parameters, 'pi/2'))
+    parameters['elbow.origin_rpy'] = [1.57079632679, 0.0, 0.0]
+    rounded = symbolic.symbolic_dynamics(model_from_parameters(parameters, '1.57079632679'))
+    assert rounded.mass_matrix == exact.mass_matrix
+    assert rounded.coriolis_matrix == exact.coriolis_matrix
+    assert rounded.gravity_vector == exact.gravity_vector
+    model = model_from_parameters(parameters, '1.57079632679')
+    evaluate = numeric(rounded, [rounded.mass_matrix])
+    for q in ([0.3, -1.2], [2.0, 0.7]):
+        assert_close(evaluate(q, [0.0, 0.0])[0], mass_matrix(model, q), tolerance=1e-9)
+
+
 def test_parameter_symbols_follow_the_naming_scheme(derived):
     _, result, _ = derived['rigid', True]
     assert result.parameters['m5'] == ('joint5.mass', 0.9)
@@ -401,7 +441,7 @@ def _planar_chain(dof):
 @pytest.mark.parametrize('function', [symbolic.symbolic_dynamics, symbolic.symbolic_jacobians])
 def test_a_large_model_warns_first_that_it_may_take_long(function):
     line = _first_line(_planar_chain(symbolic.LARGE_MODEL_DOF + 1), function)
-    assert '8 joints' in line and 'may take long' in line
+    assert f'{symbolic.LARGE_MODEL_DOF + 1} joints' in line and 'may take long' in line
     line = _first_line(_planar_chain(symbolic.LARGE_MODEL_DOF), function)
     assert 'may take long' not in line
 
@@ -419,6 +459,18 @@ def test_bad_arguments_raise_a_specific_error(function, arguments, message):
         arguments = (load_model(CONFIG / 'seed_robot.yaml'),) + arguments[1:]
     with pytest.raises(TypeError, match=message):
         function(*arguments)
+
+
+@pytest.mark.parametrize('formatter, wrong', [
+    (symbolic.dynamics_text, 'jacobians'), (symbolic.dynamics_latex, 'jacobians'),
+    (symbolic.dynamics_dict, 'jacobians'), (symbolic.jacobians_text, 'dynamics'),
+    (symbolic.jacobians_latex, 'dynamics'), (symbolic.jacobians_dict, None),
+])
+def test_formatters_reject_the_other_result(derived, formatter, wrong):
+    _, dynamics, jacobians = derived['planar', False]
+    result = {'dynamics': dynamics, 'jacobians': jacobians, None: 'M = 0'}[wrong]
+    with pytest.raises(TypeError, match=r'result: expected a Symbolic(Dynamics|Jacobians), got'):
+        formatter(result)
 
 
 def test_missing_sympy_says_what_to_install(monkeypatch):
