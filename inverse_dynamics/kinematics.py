@@ -36,8 +36,7 @@ from dataclasses import dataclass
 import math
 from typing import Tuple
 
-from inverse_dynamics import RobotModel
-from inverse_dynamics.model import rpy_to_matrix
+from inverse_dynamics.model import RobotModel, rpy_to_matrix
 import numpy as np
 
 

@@ -75,8 +75,7 @@ import time
 from types import MappingProxyType
 from typing import Callable, List, Mapping, Optional, Tuple
 
-from inverse_dynamics import ConfigError, RobotModel
-from inverse_dynamics.model import rpy_to_matrix
+from inverse_dynamics.model import ConfigError, RobotModel, rpy_to_matrix
 
 # Above this many joints the derivation warns that it may take long: the terms of a generic
 # chain multiply by about six per joint.

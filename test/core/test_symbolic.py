@@ -16,7 +16,6 @@
 
 import json
 import math
-from pathlib import Path
 import subprocess
 import sys
 
@@ -33,12 +32,11 @@ from inverse_dynamics.kinematics import com_jacobians, forward_kinematics
 from inverse_dynamics.model import rpy_to_matrix
 import numpy as np
 import pytest
+import seed_case
+from support import CONFIG
 import sympy as sp
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-SEED_Q = np.array([math.radians(50), math.radians(30), 0.15,
-                   math.radians(90), math.radians(-30), math.radians(10)])
-SEED_QD = np.array([0.2, 0.3, 0.0, 0.0, 0.0, 0.0])
+SEED_Q, SEED_QD = seed_case.Q, seed_case.QD
 
 
 def random_four_joint_chain():
@@ -164,14 +162,13 @@ def test_seed_coriolis_is_the_documents(derived):
 
 
 def test_seed_matches_the_printed_numbers(derived):
-    # the document's printout at its state, 4 decimals (SEED_CASE)
+    # the document's printout at its state, 4 decimals
     _, result, _ = derived['seed', False]
     mass, coriolis, weight = numeric(result, [result.mass_matrix, result.coriolis_matrix,
                                               result.gravity_vector])(SEED_Q, SEED_QD)
-    np.testing.assert_allclose(mass[:2, :2], [[1.2238, 0.9716], [0.9716, 0.7915]], atol=5e-5)
-    np.testing.assert_allclose(mass[2, 2], 4.2, atol=5e-5)
-    np.testing.assert_allclose(coriolis[:2, :2], [[-0.0312, -0.0520], [0.0208, 0]], atol=5e-5)
-    np.testing.assert_allclose(weight.ravel(), [7.4528, 3.5433, 0, 0, 0, 0], atol=5e-5)
+    np.testing.assert_allclose(mass, seed_case.PRINTED_M, rtol=0, atol=5e-5)
+    np.testing.assert_allclose(coriolis, seed_case.PRINTED_C, rtol=0, atol=5e-5)
+    np.testing.assert_allclose(weight.ravel(), seed_case.PRINTED_G, rtol=0, atol=5e-5)
 
 
 def test_seed_jacobians_are_the_documents(derived):

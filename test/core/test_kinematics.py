@@ -16,7 +16,6 @@
 
 import json
 import math
-from pathlib import Path
 import subprocess
 import sys
 
@@ -31,12 +30,11 @@ from inverse_dynamics.model import rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
+import seed_case
+from support import CONFIG
 
-CONFIG = Path(__file__).resolve().parents[1] / 'config'
-
-# SEED_CASE: the state of the seed document (q in rad and m) and its parameters [m].
-SEED_Q = np.array([math.radians(50), math.radians(30), 0.15,
-                   math.radians(90), math.radians(-30), math.radians(10)])
+# The state of the seed document (q in rad and m) and its parameters [m].
+SEED_Q = seed_case.Q
 D1, A1, A2, B1, B2, B4Z, B5X, B5Y, B5Z, B6Z = 0.6, 0.1, 0.4, 0.35, 0.2, 0.1, 0.1, 0.1, 0.1, 0.1
 
 
