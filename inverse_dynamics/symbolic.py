@@ -100,6 +100,7 @@ _INERTIA_ENTRIES = (('ixx', 0, 0), ('ixy', 0, 1), ('ixz', 0, 2),
 # a joint-space inertia added to M's diagonal).
 _SCALAR_PARAMETERS = (
     ('mass', 'm', 'kg', False),
+    ('armature', 'Ia', 'kg m^2 | kg', True),  # on M's diagonal: the drive's reflected inertia
 )
 _VECTOR_PARAMETERS = (('origin_xyz', 'o', 'm'), ('com', 'c', 'm'))
 _UNITS = {'inertia': 'kg m^2'}

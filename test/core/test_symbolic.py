@@ -40,7 +40,7 @@ SEED_Q, SEED_QD = seed_case.Q, seed_case.QD
 
 
 def random_four_joint_chain():
-    """Return a fixed random 4-joint chain: R, P, R, R with tilted axes, rpy, dense inertias."""
+    """Return a fixed random 4-joint chain: R, P, R, R, tilted axes, rpy, dense inertias, drives."""
     rng = np.random.default_rng(42)
     parameters = {'joints': ['a', 'b', 'c', 'd'], 'gravity': [1.5, -2.0, -9.0]}
     for name, kind in zip(parameters['joints'], ('revolute', 'prismatic', 'revolute',
@@ -59,6 +59,7 @@ def random_four_joint_chain():
         parameters.update({f'{name}.inertia.{key}': float(inertia[row, col])
                            for key, row, col in (('ixx', 0, 0), ('ixy', 0, 1), ('ixz', 0, 2),
                                                  ('iyy', 1, 1), ('iyz', 1, 2), ('izz', 2, 2))})
+        parameters[f'{name}.armature'] = float(rng.uniform(0.01, 0.2))
     model = model_from_parameters(parameters, 'random four-joint chain')
     assert np.all(np.abs(np.array([joint.axis for joint in model.joints])) > 1e-3)
     return model
@@ -327,6 +328,16 @@ def test_parameter_symbols_follow_the_naming_scheme(derived):
     assert {f'I{entry}{index}' for entry in ('xx', 'xy', 'xz', 'yy', 'yz', 'zz')
             for index in range(1, 5)} <= set(result.parameters)
     assert result.parameters['Ixy2'][0] == 'b.inertia.ixy'
+    # the drives' armature: on M's diagonal only
+    assert result.parameters['Ia2'][0] == 'b.armature'
+    armature = {sp.Symbol(f'Ia{index}', real=True) for index in range(1, 5)}
+    for i in range(4):
+        for j in range(4):
+            entry = sp.expand(result.mass_matrix[i, j])
+            assert (armature & entry.free_symbols) == (
+                {sp.Symbol(f'Ia{i + 1}', real=True)} if i == j else set())
+            if i == j:
+                assert entry.coeff(sp.Symbol(f'Ia{i + 1}', real=True)) == 1
 
 
 def _entry_lines(text, names):
