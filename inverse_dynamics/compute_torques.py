@@ -19,9 +19,13 @@ Usage::
 
     compute_torques --params-file config/seed_robot.yaml \
         --position=0.8727,0.5236,0.15,1.5708,-0.5236,0.1745 --velocity=0.2,0.3,0,0,0,0
+    compute_torques --params-file config/seed_robot.yaml --symbolic [--symbolic-parameters]
+        [--latex | --json] [--jacobians]
 
 Values are comma-separated, in model joint order, in rad and m (``--degrees``: revolute joints
-in degrees); omitted velocities and accelerations are zero. Never imports ROS.
+in degrees); omitted velocities and accelerations are zero. ``--symbolic`` derives M(q),
+C(q, qd) and g(q) in closed form instead (:mod:`inverse_dynamics.symbolic`, sympy);
+``--jacobians`` adds each link's centre-of-mass Jacobians. Never imports ROS.
 """
 
 import argparse
@@ -29,10 +33,12 @@ import json
 import math
 import sys
 
+from inverse_dynamics import symbolic
 from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
 from inverse_dynamics.dynamics import (
     compile_kernels, COMPILING_MESSAGE, friction_vector, gravity_vector, inverse_dynamics,
     kernels_cached, mass_and_coriolis, TIP_FRAMES, tip_jacobian, wrench_efforts)
+from inverse_dynamics.kinematics import kinematics_dict, kinematics_text
 from inverse_dynamics.model import ConfigError, model_warnings
 from inverse_dynamics.params_file import load_model
 import numpy as np
@@ -67,15 +73,16 @@ def build_parser() -> argparse.ArgumentParser:
         epilog='Values are comma-separated, e.g. --position=-0.5,0.2 (units: rad, m, s).')
     parser.add_argument('--params-file', required=True, metavar='FILE',
                         help="robot parameter YAML file (the node's --params-file)")
-    parser.add_argument('--position', required=True, metavar='Q',
-                        help='joint positions, comma-separated, model joint order [rad | m]')
+    parser.add_argument('--position', metavar='Q',
+                        help='joint positions, comma-separated, model joint order [rad | m] '
+                        '(required, except with --symbolic)')
     parser.add_argument('--velocity', metavar='QD',
                         help='joint velocities [rad/s | m/s] (default: zeros)')
     parser.add_argument('--acceleration', metavar='QDD',
                         help='joint accelerations [rad/s^2 | m/s^2] (default: zeros)')
     parser.add_argument('--degrees', action='store_true',
                         help='revolute joint values are in degrees (deg, deg/s, deg/s^2)')
-    parser.add_argument('--precision', type=int, default=4, metavar='N',
+    parser.add_argument('--precision', type=int, metavar='N',
                         help='decimals in the text output (default: 4)')
     parser.add_argument('--wrench', metavar='W',
                         help='fx,fy,fz,tx,ty,tz [N, N m]: a wrench the last link exerts at its '
@@ -86,10 +93,75 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--jacobian', action='store_true',
                         help="also print J, the last joint frame origin's 6 x N geometric "
                         'Jacobian (linear rows first), in --wrench-frame axes')
+    parser.add_argument('--jacobians', action='store_true',
+                        help="also print each link's frame, centre of mass p_i and its linear "
+                        'and angular Jacobians Jv_i, Jw_i (3 x N, base axes), as the seed '
+                        'document lists them: at --position, or in closed form with --symbolic')
     parser.add_argument('--json', action='store_true',
                         help='print one JSON object (joint_names, M, C, g, friction, tau, and '
-                        'jacobian, wrench_efforts when asked for; full precision)')
+                        'jacobian, wrench_efforts, links when asked for; full precision; with '
+                        '--symbolic: M, C, g as sympy strings, symbols, and links)')
+    symbolic_options = parser.add_argument_group(
+        'closed form (needs sympy)',
+        'M(q), C(q, qd) and g(q) as expressions in q1..qN and qd1..qdN, C from the Christoffel '
+        'symbols of M, as the seed document derives them. Progress lines go to stderr.')
+    symbolic_options.add_argument('--symbolic', action='store_true',
+                                  help='print the closed form instead of numbers at a state')
+    symbolic_options.add_argument('--symbolic-parameters', action='store_true',
+                                  help='keep masses, lengths, inertias and armatures as named '
+                                  'symbols (m1, ox2, cx2, Izz1, Ia1, ...; listed with their '
+                                  'values and keys) instead of the numbers of the file')
+    symbolic_options.add_argument('--latex', action='store_true',
+                                  help='print a LaTeX align* block instead of text')
     return parser
+
+
+# Options of the numeric output that --symbolic does not take.
+_NUMERIC_ONLY = ('position', 'velocity', 'acceleration', 'wrench', 'degrees', 'jacobian',
+                 'precision')
+
+
+def _check_combination(parser, args) -> None:
+    """Exit with a usage error for options that do not go together."""
+    if args.symbolic:
+        given = [name for name in _NUMERIC_ONLY if getattr(args, name) not in (None, False)]
+        if given:
+            parser.error(f'--{given[0]}: not used with --symbolic (the closed form holds every '
+                         'state)')
+        if args.latex and args.json:
+            parser.error('--latex and --json: choose one')
+        return
+    if args.position is None:
+        parser.error('the following arguments are required: --position (or --symbolic)')
+    for name in ('symbolic_parameters', 'latex'):
+        if getattr(args, name):
+            parser.error(f'--{name.replace("_", "-")}: only with --symbolic')
+
+
+def _progress(line: str) -> None:
+    print(f'{PROGRAM}: {line}', file=sys.stderr, flush=True)
+
+
+def _symbolic(args, model) -> int:
+    """Print the closed form of the model's M, C, g (and Jacobians)."""
+    symbolic.require_sympy()
+    dynamics = symbolic.symbolic_dynamics(model, args.symbolic_parameters, progress=_progress)
+    jacobians = None
+    if args.jacobians:
+        jacobians = symbolic.symbolic_jacobians(model, args.symbolic_parameters,
+                                                progress=_progress)
+    if args.json:
+        document = symbolic.dynamics_dict(dynamics)
+        if jacobians is not None:
+            document['links'] = symbolic.jacobians_dict(jacobians)['links']
+        print(json.dumps(document))
+        return 0
+    text, jacobians_text = ((symbolic.dynamics_latex, symbolic.jacobians_latex) if args.latex
+                            else (symbolic.dynamics_text, symbolic.jacobians_text))
+    print(text(dynamics))
+    if jacobians is not None:
+        print(jacobians_text(jacobians))
+    return 0
 
 
 def _format_matrix(matrix: np.ndarray, precision: int) -> str:
@@ -105,9 +177,20 @@ def main(argv=None) -> int:
     :return: the exit code: 0 on success, 1 on a configuration or value error.
     """
     arguments = sys.argv[1:] if argv is None else argv
-    args = build_parser().parse_args(join_negative_values(arguments, VALUE_OPTIONS))
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(arguments, VALUE_OPTIONS))
+    _check_combination(parser, args)
+    args.precision = 4 if args.precision is None else args.precision
     if args.precision < 0:
         return fail(PROGRAM, '--precision: must be >= 0')
+    if args.symbolic:
+        try:
+            model = load_model(args.params_file)
+            for warning in model_warnings(model):
+                print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
+            return _symbolic(args, model)
+        except ConfigError as error:
+            return fail(PROGRAM, error)
     try:
         model = load_model(args.params_file)
         zeros = ','.join(['0'] * model.dof)
@@ -144,12 +227,17 @@ def main(argv=None) -> int:
     if args.json:
         document = {'joint_names': list(model.joint_names)}
         document.update((key, value.tolist()) for _, key, value in results)
+        if args.jacobians:
+            document['links'] = kinematics_dict(model, q)['links']
         print(json.dumps(document))
         return 0
     print('joints: ' + ' '.join(model.joint_names))
     for label, _, value in results:
         text = _format_matrix(value, args.precision)
         print(f'{label} =\n{text}' if value.ndim == 2 else f'{label} = {text}')
+    if args.jacobians:
+        # Without its first line, which repeats the joints.
+        print(kinematics_text(model, q, args.precision).split('\n', 1)[1])
     return 0
 
 

@@ -17,6 +17,7 @@
 import json
 from pathlib import Path
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -194,3 +195,146 @@ def test_a_wrench_of_the_wrong_length_says_what_it_takes():
     assert result.returncode == 1
     assert result.stderr.strip() == ('compute_torques: error: --wrench: expected 6 values (fx, '
                                      "fy, fz [N], tx, ty, tz [N m]), got 3: '1,2,3'")
+
+
+# --- The closed form: --symbolic, --jacobians ------------------------------------------------
+
+def _symbolic_json(*args):
+    result = run(*args, '--symbolic', '--json')
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def _evaluate(output, q, qd):
+    """Return M, C, g of the JSON's expressions (parsed back with its symbols) at (q, qd)."""
+    import sympy as sp
+
+    names = output['symbols']
+    symbols = {name: sp.Symbol(name, real=True)
+               for name in names['q'] + names['qd'] + list(names['parameters'])}
+    values = {symbols[name]: value for name, value in zip(names['q'] + names['qd'],
+                                                          [*q, *qd])}
+    values.update((symbols[name], entry['value'])
+                  for name, entry in names['parameters'].items())
+
+    def number(text):
+        return float(sp.sympify(text, locals=symbols).xreplace(values))
+    return (np.array([[number(entry) for entry in row] for row in output['M']]),
+            np.array([[number(entry) for entry in row] for row in output['C']]),
+            np.array([number(entry) for entry in output['g']]))
+
+
+@pytest.mark.parametrize('robot', ['seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml'])
+@pytest.mark.parametrize('parameters', [False, True], ids=['numbers', 'symbols'])
+def test_symbolic_json_evaluates_to_the_numeric_dynamics(robot, parameters):
+    from inverse_dynamics import gravity_vector, load_model, mass_and_coriolis
+
+    model = load_model(CONFIG / robot)
+    output = _symbolic_json('--params-file', str(CONFIG / robot),
+                            *(['--symbolic-parameters'] if parameters else []))
+    assert set(output) == {'joint_names', 'M', 'C', 'g', 'symbols'}
+    assert output['joint_names'] == list(model.joint_names)
+    assert bool(output['symbols']['parameters']) == parameters
+    rng = np.random.default_rng(3)
+    for _ in range(2):
+        q, qd = rng.uniform(-1.5, 1.5, model.dof), rng.uniform(-2, 2, model.dof)
+        mass, coriolis, weight = _evaluate(output, q, qd)
+        expected_mass, expected_coriolis = mass_and_coriolis(model, q, qd)
+        for actual, expected in ((mass, expected_mass), (coriolis, expected_coriolis),
+                                 (weight, gravity_vector(model, q))):
+            np.testing.assert_allclose(actual, expected, rtol=0, atol=1e-12)
+
+
+def test_symbolic_text_of_the_seed_robot_is_the_documents_form():
+    result = run('--params-file', SEED, '--symbolic', '--symbolic-parameters')
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    # The document: C11 = -a1 dq2 sin(q2) (a2 m3 + a2 m4 + a2 m5 + a2 m6 + b2 m2), with
+    # a1 = joint2.origin_xyz[0] (ox2), a2 = joint3.origin_xyz[0] (ox3), b2 = joint2.com[0] (cx2).
+    moment = '(cx2*m2 + m3*ox3 + m4*ox3 + m5*ox3 + m6*ox3)'
+    assert f'C11 = -ox2*qd2*{moment}*sin(q2)' in lines
+    assert f'C12 = -ox2*(qd1 + qd2)*{moment}*sin(q2)' in lines
+    assert f'C21 = ox2*qd1*{moment}*sin(q2)' in lines
+    assert [line for line in lines if line.startswith('C')][1:] == [
+        f'C11 = -ox2*qd2*{moment}*sin(q2)', f'C12 = -ox2*(qd1 + qd2)*{moment}*sin(q2)',
+        f'C21 = ox2*qd1*{moment}*sin(q2)']  # after the heading: no other entry of C
+    assert '  ox2 = 0.1 [m]: joint2.origin_xyz[0]' in lines
+    assert '  cx2 = 0.2 [m]: joint2.com[0]' in lines
+    assert 'deriving C (6 x 6) from the Christoffel symbols of M' in result.stderr
+
+
+def test_symbolic_latex_is_an_align_block():
+    result = run('--params-file', str(CONFIG / 'planar_2r.yaml'), '--symbolic', '--latex')
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith('% joints: q1 = shoulder, q2 = elbow')
+    assert lines[1] == r'\begin{align*}' and lines[-1] == r'\end{align*}'
+    assert r'C_{21} &= 0.6 \dot{q}_{1} \sin{\left(q_{2} \right)} \\' in lines
+
+
+def test_jacobians_at_a_state_and_in_closed_form():
+    import sympy as sp
+    from inverse_dynamics import load_model
+    from inverse_dynamics.kinematics import com_jacobians
+
+    model = load_model(seed_case.SEED_FILE)
+    result = run('--params-file', SEED, POSITION, '--jacobians', '--json')
+    assert result.returncode == 0, result.stderr
+    links = json.loads(result.stdout)['links']
+    linear, angular = com_jacobians(model, seed_case.Q)
+    assert [link['joint'] for link in links] == list(model.joint_names)
+    np.testing.assert_allclose([link['Jv'] for link in links], linear, rtol=0, atol=1e-15)
+    np.testing.assert_allclose([link['Jw'] for link in links], angular, rtol=0, atol=1e-15)
+    text = run('--params-file', SEED, POSITION, '--jacobians').stdout.splitlines()
+    assert text[0] == 'joints: joint1 joint2 joint3 joint4 joint5 joint6'
+    assert text.count('joints: joint1 joint2 joint3 joint4 joint5 joint6') == 1
+    assert text[text.index('J3v =') + 1].startswith('[[')
+    # The closed form, evaluated at the seed state, is the same.
+    output = _symbolic_json('--params-file', SEED, '--jacobians')
+    q = {sp.Symbol(f'q{index + 1}', real=True): value for index, value in
+         enumerate(seed_case.Q)}
+    for link, expected_linear, expected_angular in zip(output['links'], linear, angular):
+        for key, expected in (('Jv', expected_linear), ('Jw', expected_angular)):
+            actual = [[float(sp.sympify(entry, locals={str(s): s for s in q}).xreplace(q))
+                       for entry in row] for row in link[key]]
+            np.testing.assert_allclose(actual, expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize('args, message', [
+    (['--symbolic', POSITION], '--position: not used with --symbolic'),
+    (['--symbolic', '--velocity=0,0,0,0,0,0'], '--velocity: not used with --symbolic'),
+    (['--symbolic', '--jacobian'], '--jacobian: not used with --symbolic'),
+    (['--symbolic', '--precision', '3'], '--precision: not used with --symbolic'),
+    (['--symbolic', '--latex', '--json'], '--latex and --json: choose one'),
+    ([POSITION, '--latex'], '--latex: only with --symbolic'),
+    ([POSITION, '--symbolic-parameters'], '--symbolic-parameters: only with --symbolic'),
+    ([], 'the following arguments are required: --position (or --symbolic)'),
+])
+def test_options_that_do_not_go_together_are_usage_errors(args, message):
+    result = run('--params-file', SEED, *args)
+    assert result.returncode == 2
+    assert result.stderr.splitlines()[-1].startswith(f'compute_torques: error: {message}')
+    assert 'Traceback' not in result.stderr
+
+
+def test_symbolic_without_sympy_says_what_to_install():
+    planar = str(CONFIG / 'planar_2r.yaml')
+    code = ('import importlib.abc, sys\n'
+            'class Blocked(importlib.abc.MetaPathFinder):\n'
+            '    def find_spec(self, name, path=None, target=None):\n'
+            "        if name.split('.')[0] == 'sympy':\n"
+            "            raise ImportError('sympy is blocked')\n"
+            'sys.meta_path.insert(0, Blocked())\n'
+            'from inverse_dynamics.compute_torques import main\n'
+            f"sys.exit(main(['--params-file', {planar!r}, '--symbolic']))\n")
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 1
+    assert result.stdout == ''
+    (line,) = result.stderr.splitlines()
+    assert line.startswith('compute_torques: error: the symbolic derivation needs sympy')
+    assert 'pip install sympy' in line
+    # Numbers at a state need no sympy.
+    code = code.replace("'--symbolic']", "'--position=0.3,-0.2', '--json']")
+    assert subprocess.run([sys.executable, '-c', code], capture_output=True,
+                          timeout=120).returncode == 0
