@@ -40,7 +40,7 @@ SEED_Q, SEED_QD = seed_case.Q, seed_case.QD
 
 
 def random_four_joint_chain():
-    """Return a fixed random 4-joint chain: R, P, R, R, tilted axes, rpy, dense inertias, drives."""
+    """Return a fixed random 4-joint chain: R, P, R, R, tilted axes, rpy, dense inertias, drive."""
     rng = np.random.default_rng(42)
     parameters = {'joints': ['a', 'b', 'c', 'd'], 'gravity': [1.5, -2.0, -9.0]}
     for name, kind in zip(parameters['joints'], ('revolute', 'prismatic', 'revolute',
