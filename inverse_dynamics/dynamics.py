@@ -154,19 +154,32 @@ def _frames(packed, q, rot, pos):
                 pos[i, r] = row[_TRANSLATION + r]
 
 
-@njit(**_JIT)
-def _rnea(packed, gravity, q, qd, qdd, tau):
-    """Write into tau the efforts of the recursive Newton-Euler algorithm."""
+# Kernels that call kernels inline them (inline='always'): a compiled call that is not inlined
+# passes every array with reference counting, some 20 ns per array and call, which on a 1 us
+# RNEA is measurable.
+@njit(inline='always')
+def _rnea_inline(packed, gravity, q, qd, qdd, friction_qd, tau):
     n = q.shape[0]
     rot = np.empty((n, 3, 3))
     pos = np.empty((n, 3))
     _frames(packed, q, rot, pos)
-    _rnea_at(packed, gravity, rot, pos, qd, qdd, tau)
+    _rnea_at(packed, gravity, rot, pos, qd, qdd, friction_qd, tau)
 
 
 @njit(**_JIT)
-def _rnea_at(packed, gravity, rot, pos, qd, qdd, tau):
-    """Write into tau the RNEA with the frames at q given (rot, pos from _frames)."""
+def _rnea(packed, gravity, q, qd, qdd, friction_qd, tau):
+    """Write into tau the RNEA (armature included) plus the friction at friction_qd."""
+    _rnea_inline(packed, gravity, q, qd, qdd, friction_qd, tau)
+
+
+@njit(inline='always')
+def _rnea_at(packed, gravity, rot, pos, qd, qdd, friction_qd, tau):
+    """
+    Write into tau the RNEA with the frames at q given (rot, pos from _frames).
+
+    The drives are part of it: the armature times qdd and the friction at friction_qd (zeros
+    leave it out exactly), added where each joint's effort is written.
+    """
     n = qd.shape[0]
     force = np.empty((n, 3))
     torque = np.empty((n, 3))
@@ -234,7 +247,10 @@ def _rnea_at(packed, gravity, rot, pos, qd, qdd, tau):
             tau[i] = row[_AXIS] * fx + row[_AXIS + 1] * fy + row[_AXIS + 2] * fz
         else:
             tau[i] = row[_AXIS] * nx + row[_AXIS + 1] * ny + row[_AXIS + 2] * nz
-        tau[i] += row[_ARMATURE] * qdd[i]
+        velocity = friction_qd[i]
+        tau[i] += row[_ARMATURE] * qdd[i] + row[_VISCOUS] * velocity
+        if row[_COULOMB] != 0.0:
+            tau[i] += row[_COULOMB] * math.tanh(velocity / row[_SMOOTHING])
 
 
 @njit(**_JIT)
@@ -249,20 +265,12 @@ def _add_friction(packed, qd, tau):
 
 
 @njit(**_JIT)
-def _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau):
-    """Write into tau the RNEA (armature included) plus the friction at friction_qd."""
-    _rnea(packed, gravity, q, qd, qdd, tau)
-    _add_friction(packed, friction_qd, tau)
-
-
-@njit(**_JIT)
 def _rnea_friction(packed, gravity, q, qd, qdd, tau):
-    """Write into tau the RNEA (armature included) plus the friction at qd."""
-    _rnea(packed, gravity, q, qd, qdd, tau)
-    _add_friction(packed, qd, tau)
+    """_rnea with the friction at qd: one argument less to unbox per call (tens of ns each)."""
+    _rnea_inline(packed, gravity, q, qd, qdd, qd, tau)
 
 
-@njit(**_JIT)
+@njit(inline='always')
 def _mass_product(packed, rot, pos, accel, direction, value, tangent):
     """
     Write M(q) accel into value and its derivative along direction (in q) into tangent.
@@ -423,16 +431,26 @@ def _mass_and_coriolis(packed, q, qd, mass, coriolis):
     scratch = np.empty(n)
     for k in range(n):
         unit[k] = 1.0
-        # column k of M and of dM/dt = directional derivative of M e_k along qd
-        _mass_product(packed, rot, pos, unit, qd, mass[:, k], mass_dot[:, k])
-        # column k of A = derivative of M qd along e_k
-        _mass_product(packed, rot, pos, qd, unit, scratch, momentum_jacobian[:, k])
+        for product in range(2):  # one call site: _mass_product is inlined once
+            if product == 0:
+                # column k of M and of dM/dt = directional derivative of M e_k along qd
+                accel, direction, value, tangent = unit, qd, mass[:, k], mass_dot[:, k]
+            else:
+                # column k of A = derivative of M qd along e_k
+                accel, direction, value, tangent = qd, unit, scratch, momentum_jacobian[:, k]
+            _mass_product(packed, rot, pos, accel, direction, value, tangent)
         unit[k] = 0.0
     _symmetrize(mass)
     for i in range(n):
         for j in range(n):
             coriolis[i, j] = 0.5 * (
                 mass_dot[i, j] + momentum_jacobian[i, j] - momentum_jacobian[j, i])
+
+
+@njit(**_JIT)
+def _rnea_at_frames(packed, gravity, rot, pos, qd, qdd, friction_qd, tau):
+    """_rnea_at as a call of its own: inlining it thrice would double _terms_batch's compile."""
+    _rnea_at(packed, gravity, rot, pos, qd, qdd, friction_qd, tau)
 
 
 @njit(cache=True, nogil=True)
@@ -445,9 +463,9 @@ def _terms_batch(packed, gravity, q, qd, qdd, inertial, coriolis, weight, fricti
     zero_gravity = np.zeros(3)
     for k in range(q.shape[0]):
         _frames(packed, q[k], rot, pos)
-        _rnea_at(packed, zero_gravity, rot, pos, zero, qdd[k], inertial[k])
-        _rnea_at(packed, zero_gravity, rot, pos, qd[k], zero, coriolis[k])
-        _rnea_at(packed, gravity, rot, pos, zero, zero, weight[k])
+        _rnea_at_frames(packed, zero_gravity, rot, pos, zero, qdd[k], zero, inertial[k])
+        _rnea_at_frames(packed, zero_gravity, rot, pos, qd[k], zero, zero, coriolis[k])
+        _rnea_at_frames(packed, gravity, rot, pos, zero, zero, zero, weight[k])
         friction[k, :] = 0.0
         _add_friction(packed, qd[k], friction[k])
 
@@ -455,7 +473,7 @@ def _terms_batch(packed, gravity, q, qd, qdd, inertial, coriolis, weight, fricti
 @njit(cache=True, nogil=True)  # long-running: other Python threads may go on meanwhile
 def _rnea_batch(packed, gravity, q, qd, qdd, friction_qd, tau):
     for k in range(q.shape[0]):
-        _actuated_rnea(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], tau[k])
+        _rnea_inline(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], tau[k])
 
 
 @njit(**_JIT)
@@ -535,7 +553,7 @@ def _add_wrench(packed, q, wrench, in_tip_axes, tau):
         tau[j] += total
 
 
-@njit(**_JIT)
+@njit(inline='always')
 def _clip(tau, limits, saturated):
     """Clip tau to +-limits, flag the clipped joints; return their count, -1 if not finite."""
     for i in range(tau.shape[0]):
@@ -559,7 +577,7 @@ def _clip(tau, limits, saturated):
 @njit(**_JIT)
 def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, saturated):
     """Write tau clipped to +-limits into tau; return the clipped count, -1 if not finite."""
-    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
+    _rnea_inline(packed, gravity, q, qd, qdd, friction_qd, tau)
     return _clip(tau, limits, saturated)
 
 
@@ -567,7 +585,7 @@ def _saturated_rnea(packed, gravity, q, qd, qdd, friction_qd, limits, tau, satur
 def _saturated_rnea_wrench(packed, gravity, q, qd, qdd, friction_qd, wrench, in_tip_axes,
                            limits, tau, saturated):
     """As _saturated_rnea, with J^T wrench added before the clipping."""
-    _actuated_rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
+    _rnea(packed, gravity, q, qd, qdd, friction_qd, tau)
     _add_wrench(packed, q, wrench, in_tip_axes, tau)
     return _clip(tau, limits, saturated)
 
@@ -577,8 +595,8 @@ def _saturated_batch(packed, gravity, q, qd, qdd, friction_qd, limits, tau, satu
     """Saturated tau of many samples; return the clipped count, -1 if any is not finite."""
     clipped = 0
     for k in range(q.shape[0]):
-        _actuated_rnea(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], tau[k])
-        count = _clip(tau[k], limits, saturated[k])
+        count = _saturated_rnea(packed, gravity, q[k], qd[k], qdd[k], friction_qd[k], limits,
+                                tau[k], saturated[k])
         if count < 0:
             return -1
         clipped += count
@@ -600,7 +618,8 @@ class PreparedModel:
     once by the caller.
     """
 
-    __slots__ = ('model', 'dof', 'shape', 'effort_limits', '_packed', '_gravity', '__weakref__')
+    __slots__ = ('model', 'dof', 'shape', 'effort_limits', '_packed', '_gravity', '_zeros',
+                 '__weakref__')
 
     def __init__(self, model: RobotModel):
         """
@@ -615,6 +634,7 @@ class PreparedModel:
         self.effort_limits.flags.writeable = False
         self._packed = _pack(model)
         self._gravity = model.gravity
+        self._zeros = np.zeros(model.dof)  # never written: qd, qdd or friction left out
 
     @property
     def packed(self) -> np.ndarray:
@@ -635,8 +655,8 @@ class PreparedModel:
         :param tau: output efforts [N m | N].
         :param include_gravity: add g(q).
         """
-        _actuated_rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
-                       q, qd, qdd, friction_qd, tau)
+        _rnea(self._packed, self._gravity if include_gravity else _ZERO_GRAVITY,
+              q, qd, qdd, friction_qd, tau)
 
     def saturated_inverse_dynamics(self, q, qd, qdd, friction_qd, tau, saturated,
                                    include_gravity: bool = True) -> int:
@@ -774,9 +794,11 @@ def inverse_dynamics(model: RobotModel, q, qd, qdd, include_gravity: bool = True
     prepared = prepare(model)
     q, qd, qdd = _state(prepared, q, qd, qdd)
     tau = np.empty(prepared.dof)
-    (_rnea_friction if include_friction else _rnea)(
-        prepared._packed, prepared._gravity if include_gravity else _ZERO_GRAVITY,
-        q, qd, qdd, tau)
+    gravity = prepared._gravity if include_gravity else _ZERO_GRAVITY
+    if include_friction:
+        _rnea_friction(prepared._packed, gravity, q, qd, qdd, tau)
+    else:
+        _rnea(prepared._packed, gravity, q, qd, qdd, prepared._zeros, tau)
     return tau
 
 
@@ -879,9 +901,10 @@ def gravity_vector(model: RobotModel, q) -> np.ndarray:
     :param q: joint positions [rad | m].
     :return: g [N m | N], shape (dof,).
     """
-    zero = np.zeros(model.dof)
-    tau = np.empty(model.dof)
-    prepare(model).inverse_dynamics_into(_vector(model, 'q', q), zero, zero, zero, tau)
+    prepared = prepare(model)
+    zero = prepared._zeros
+    tau = np.empty(prepared.dof)
+    _rnea(prepared._packed, prepared._gravity, _vector(model, 'q', q), zero, zero, zero, tau)
     return tau
 
 
@@ -945,7 +968,7 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
 
 
 COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
-                     'afterwards; this takes a few seconds)')
+                     'afterwards; this takes up to half a minute)')
 # Every module with numba kernels registers them here, with a function that compiles them with
 # the argument types it calls them with: (kernels, compile function).
 _REGISTERED = []
@@ -1008,12 +1031,13 @@ def _compile():
     inverse_dynamics_terms_batch(prepared.model, samples, samples, samples)
     for with_friction in (True, False):  # the two kernels of inverse_dynamics()
         inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
+    gravity_vector(prepared.model, vector)
     prepared.mass_matrix_into(vector, matrix)
     prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
     # The node reads its messages' array.array buffers.
     gather_finite(array.array('d', [0.0]), np.zeros(1, dtype=np.intp), np.empty(1))
 
 
-register_kernels((gather_finite, _rnea, _rnea_friction, _actuated_rnea, _saturated_rnea,
+register_kernels((gather_finite, _rnea, _rnea_friction, _rnea_at_frames, _saturated_rnea,
                   _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch,
                   _mass_matrix, _mass_and_coriolis, _add_friction, _tip_jacobian), _compile)
