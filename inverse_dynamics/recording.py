@@ -45,6 +45,7 @@ from fractions import Fraction
 from functools import lru_cache
 import io
 import math
+import mmap
 from operator import attrgetter
 import os
 from pathlib import Path
@@ -195,9 +196,28 @@ def _is_text(head: bytes) -> bool:
 def _read_csv(name: str, joint_names: Tuple[str, ...]) -> Recording:
     try:
         with open(name, 'rb') as stream:
-            content = stream.read()
+            content = _file_content(stream)
     except OSError as error:
         raise ConfigError(f'{name}: cannot read: {error.strerror}') from error
+    try:
+        return _csv_recording(name, content, joint_names)
+    finally:
+        if isinstance(content, mmap.mmap):
+            try:
+                content.close()
+            except BufferError:  # a traceback still holds a view: the collector closes it
+                pass
+
+
+def _file_content(stream):
+    """Return a regular file's bytes mapped (no copy: parsed where the page cache holds them)."""
+    if stream.seekable() and os.fstat(stream.fileno()).st_size > _PARALLEL_BYTES:
+        return mmap.mmap(stream.fileno(), 0, access=mmap.ACCESS_READ)
+    return stream.read()
+
+
+def _csv_recording(name: str, content, joint_names: Tuple[str, ...]) -> Recording:
+    """Return the recording of a CSV file's ``content`` (bytes or a read-only mmap)."""
     header, header_line, body_start = _csv_header(name, content)
     columns = [column.strip() for column in header.split(',')]
     index = {}
@@ -346,6 +366,71 @@ def _decimal_to_double(mantissa, exponent, digits, power_high, power_low):
 @njit(inline='always')
 def _parse_field(data, index, power_high, power_low):
     """Return (value, status, end) of the number at data[index:]: status 0 done, 1 for float()."""
+    # The common field, at most 18 digits: one multiply-add per digit, no digit counting (about
+    # a third faster); longer ones, such as those with many leading zeros, take the careful loop.
+    size = len(data)
+    field_start = index
+    negative = False
+    if index < size and (data[index] == 45 or data[index] == 43):  # '-', '+'
+        negative = data[index] == 45
+        index += 1
+    digits_start = index
+    mantissa = np.int64(0)
+    # (The digit loops are written out: as a function returning (index, mantissa) they take
+    # half as long again.)
+    while index < size:
+        digit = np.int64(data[index]) - 48
+        if digit < 0 or digit > 9:
+            break
+        mantissa = mantissa * 10 + digit  # may wrap when digits > _DIGITS, then not used
+        index += 1
+    digits = index - digits_start
+    exponent = 0
+    if index < size and data[index] == 46:  # '.'
+        index += 1
+        point = index
+        while index < size:
+            digit = np.int64(data[index]) - 48
+            if digit < 0 or digit > 9:
+                break
+            mantissa = mantissa * 10 + digit
+            index += 1
+        exponent = point - index
+        digits += index - point
+    if digits == 0 or digits > _DIGITS:
+        return _parse_field_carefully(data, field_start, power_high, power_low)
+    if index < size and (data[index] == 101 or data[index] == 69):  # 'e', 'E'
+        index, power, valid = _exponent(data, index + 1, size)
+        if not valid:
+            return 0.0, 2, index
+        exponent += power
+    # digits counts leading zeros as well: _decimal_to_double's range check stays on the safe
+    # side (10^exponent stays above 1e-268, where no double-double part is subnormal).
+    value, certain = _decimal_to_double(mantissa, exponent, digits, power_high, power_low)
+    if not certain:
+        return 0.0, 1, index
+    return -value if negative else value, 0, index
+
+
+@njit(inline='always')
+def _exponent(data, index, size):
+    """Return (end, power, valid) of the exponent after an 'e' at data[index:]."""
+    sign = 1
+    if index < size and (data[index] == 45 or data[index] == 43):
+        sign = -1 if data[index] == 45 else 1
+        index += 1
+    if index == size or not 48 <= data[index] <= 57:
+        return index, 0, False
+    power = 0
+    while index < size and 48 <= data[index] <= 57:
+        power = min(power * 10 + (data[index] - 48), 100000)
+        index += 1
+    return index, sign * power, True
+
+
+@njit(cache=True, nogil=True)  # rare: not inlined, so that the common path stays lean
+def _parse_field_carefully(data, index, power_high, power_low):
+    """_parse_field for any number of digits: the first 18 significant ones exact, then zeros."""
     size = len(data)
     negative = False
     if index < size and (data[index] == 45 or data[index] == 43):  # '-', '+'
@@ -383,18 +468,10 @@ def _parse_field(data, index, power_high, power_low):
     if not seen:
         return 0.0, 2, index
     if index < size and (data[index] == 101 or data[index] == 69):  # 'e', 'E'
-        index += 1
-        sign = 1
-        if index < size and (data[index] == 45 or data[index] == 43):
-            sign = -1 if data[index] == 45 else 1
-            index += 1
-        if index == size or not 48 <= data[index] <= 57:
+        index, power, valid = _exponent(data, index + 1, size)
+        if not valid:
             return 0.0, 2, index
-        power = 0
-        while index < size and 48 <= data[index] <= 57:
-            power = min(power * 10 + (data[index] - 48), 100000)
-            index += 1
-        exponent += sign * power
+        exponent += power
     if inexact:
         return 0.0, 1, index
     value, certain = _decimal_to_double(mantissa, exponent, digits, power_high, power_low)
@@ -406,10 +483,10 @@ def _parse_field(data, index, power_high, power_low):
 @njit(cache=True, nogil=True)
 def _count_lines(data, start, end):
     """Return the number of line feeds in data[start:end]."""
+    part = data[start:end]
     count = 0
-    for index in range(start, end):
-        if data[index] == 10:
-            count += 1
+    for index in range(part.shape[0]):  # from 0: no negative-index check, so it vectorizes
+        count += np.int64(part[index] == 10)
     return count
 
 
@@ -522,7 +599,7 @@ def _parse_simple_csv(content: bytes, body_start: int, columns: int, wanted: Dic
     lines = list(map_in_threads(lambda part: _count_lines(data, *part), parts, threads))
     if not lines:
         lines = [0]
-    elif not content.endswith(b'\n'):
+    elif content[-1:] != b'\n':
         lines[-1] += 1
     samples = sum(lines)
     kinds = [kind for kind in wanted if kind != 'time']
@@ -564,7 +641,7 @@ def _parse_simple_csv(content: bytes, body_start: int, columns: int, wanted: Dic
 
 def _csv_header(name: str, content: bytes):
     """Return the header row, its line number (1-based) and the offset of the next line."""
-    position = 3 if content.startswith(b'\xef\xbb\xbf') else 0  # spreadsheets' byte order mark
+    position = 3 if content[:3] == b'\xef\xbb\xbf' else 0  # spreadsheets' byte order mark
     line = 0
     while position < len(content):
         end = content.find(b'\n', position)

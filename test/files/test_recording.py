@@ -288,7 +288,10 @@ def test_csv_numbers_are_correctly_rounded_in_every_form(tmp_path, monkeypatch):
         'midpoints': _near_midpoints(values[:2000].tolist()),
         'edges': ['9007199254740993', '1e22', '1e23', '5e-324', '2.2250738585072011e-308',
                   '1.7976931348623157e308', '-0', '0.0e10', '.5', '5.', '-00001.50', '1E+05',
-                  '123456789012345678901234567890', '0.000000000000000000000000000001'],
+                  '123456789012345678901234567890', '0.000000000000000000000000000001',
+                  '999999999999999999', '9999999999999999999', '0.99999999999999999',
+                  '0.000000000000000012345678901234567', '0.00000000000000001e-240',
+                  '000000000000000001e-300', '+1.5', '-.5e-3', '1e-250', '1e250'],
     }
     for form, texts in forms.items():
         expected = np.array([float(text) for text in texts])
@@ -708,7 +711,12 @@ BAD_INPUTS = [
 
 @pytest.mark.parametrize('make, message', [case[1:] for case in BAD_INPUTS],
                          ids=[case[0] for case in BAD_INPUTS])
-def test_bad_input_is_rejected_with_its_message(tmp_path, make, message):
+@pytest.mark.parametrize('mapped', [False, True], ids=['read', 'mapped'])
+def test_bad_input_is_rejected_with_its_message(tmp_path, monkeypatch, make, message, mapped):
+    # Large CSV files are mapped rather than read, and parsed in parts: the same messages.
+    if mapped:
+        from inverse_dynamics import recording
+        monkeypatch.setattr(recording, '_PARALLEL_BYTES', 0)
     path = make(tmp_path)
     with pytest.raises(ConfigError) as raised:
         read_recording(path, JOINTS)
