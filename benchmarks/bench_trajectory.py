@@ -160,7 +160,13 @@ def driver_main(count, ready_timeout):
             answered.clear()
             sent = time.perf_counter_ns()
             publisher.publish(message)
-            if not answered.wait(5.0) or index not in received:
+            # Wait for this trajectory's answer: a late one to an earlier message (a second
+            # discovery probe) must not count for it, or every later answer is one behind.
+            deadline = time.monotonic() + 5.0
+            while index not in received and time.monotonic() < deadline:
+                answered.wait(max(0.0, deadline - time.monotonic()))
+                answered.clear()
+            if index not in received:
                 result['lost'] += 1
                 continue
             result['round_trips_us'].append((received[index] - sent) / 1e3)

@@ -25,6 +25,7 @@ TARGETS = {
     'cpu_ratio_vs_relay': 1.3,
     'rss_growth_mb': 5.0,
     'trajectory_p50_ratio_vs_relay': 1.5,
+    'trajectory_lost': 0,
     'profile_bag_ratio_vs_reader': 1.5,
     'identify_seconds_20k': 30.0,
 }
