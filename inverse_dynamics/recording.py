@@ -27,7 +27,9 @@ SQLite's or MCAP's magic bytes is a ROS 2 bag, any other text file is CSV.
   does; any other file goes to ``np.loadtxt``, which also finds the line of any error.
 - Bags: the ``sensor_msgs/msg/JointState`` messages on one topic, read by joint name, timed by
   their header stamps. Read with rosbags (pure Python, both storage formats, no ROS install),
-  an optional dependency imported only when a bag is read or written.
+  an optional dependency imported only when a bag is read or written. Its reader iterates the
+  messages; their little-endian CDR is decoded by one compiled pass over all of them (a
+  quarter of the time rosbags' deserializer takes), and anything else by that deserializer.
 
 :func:`derivative` is a zero-phase (non-causal) Savitzky-Golay differentiator on non-uniform
 stamps; :func:`complete` fills missing velocities and accelerations with it. The writers
@@ -46,7 +48,6 @@ from functools import lru_cache
 import io
 import math
 import mmap
-from operator import attrgetter
 import os
 from pathlib import Path
 import re
@@ -781,69 +782,239 @@ def _read_joint_states(name, reader, joint_names, topic) -> Recording:
     if info.msgtype != JOINT_STATE_TYPE:
         raise ConfigError(f'{name}: topic {topic} has type {info.msgtype}, expected '
                           f'{JOINT_STATE_TYPE}')
-    deserialize = reader.typestore.deserialize_cdr
-    # The loop only deserializes and keeps references: checks and conversion run afterwards
-    # over whole arrays, and the joint layout is looked up only when the names change.
-    layouts = {}
-    runs = []  # (first kept message, layout) whenever the layout changes
-    numbers, stamps, received_stamps, positions, velocities, efforts = ([] for _ in range(6))
-    names = layout = None
-    skipped = 0
-    for number, (connection, received, raw) in enumerate(
-            reader.messages(connections=info.connections)):
-        message = deserialize(raw, connection.msgtype)
-        if message.name != names:
-            names = message.name
-            key = tuple(names)
-            layout = layouts.get(key) or layouts.setdefault(key, _Layout(key, joint_names))
-            if layout.problem is not None:
-                raise _message_error(name, topic, number, message.header.stamp, layout.problem)
-            if not layout.skip and (not runs or runs[-1][1] is not layout):
-                runs.append((len(numbers), layout))
-        if layout.skip:
-            skipped += 1
-            continue
-        numbers.append(number)
-        stamps.append(message.header.stamp)
+    raws, received_stamps = [], []
+    for _, received, raw in reader.messages(connections=info.connections):
+        raws.append(raw)
         received_stamps.append(received)
-        positions.append(message.position)
-        velocities.append(message.velocity)
-        efforts.append(message.effort)
+    # Little-endian CDR, which rosbag2 records on every common machine, is read in one compiled
+    # pass over all messages; anything else (or anything the pass finds odd) goes through
+    # rosbags' deserializer, whose errors are then the ones reported.
+    fields = _cdr_joint_states(raws)
+    if fields is None:
+        fields = _deserialized_joint_states(raws, reader.typestore.deserialize_cdr)
+    return _joint_state_recording(name, topic, joint_names, fields,
+                                  np.array(received_stamps, dtype=np.int64))
+
+
+@dataclass(frozen=True)
+class _JointStates:
+    """The fields of a topic's JointState messages as arrays, and their names on demand."""
+
+    seconds: np.ndarray      # header stamps, per message
+    nanoseconds: np.ndarray
+    same_names: np.ndarray   # True where a message names what the one before it names
+    counts: Dict[str, np.ndarray]   # per kind (position, velocity, effort): values per message
+    starts: Dict[str, np.ndarray]   # per kind: where they start in ``values``
+    values: np.ndarray
+    names: object            # names(message) -> the message's names, a tuple of str
+
+
+_KIND_NAMES = ('position', 'velocity', 'effort')
+
+
+def _deserialized_joint_states(raws, deserialize) -> _JointStates:
+    """Return the fields of the messages by rosbags' deserializer (any CDR it reads)."""
+    messages = [deserialize(raw, JOINT_STATE_TYPE) for raw in raws]
+    count = len(messages)
+    names = [tuple(message.name) for message in messages]
+    same = np.array([number > 0 and names[number] == names[number - 1]
+                     for number in range(count)], dtype=bool)
+    counts, starts, pieces, total = {}, {}, [], 0
+    for kind in _KIND_NAMES:
+        arrays = [np.asarray(getattr(message, kind), dtype=np.float64) for message in messages]
+        counts[kind] = np.fromiter(map(len, arrays), np.int64, count)
+        starts[kind] = total + np.cumsum(counts[kind]) - counts[kind]
+        total += int(counts[kind].sum())
+        pieces += arrays
+    values = np.concatenate(pieces) if pieces else np.empty(0)
+    return _JointStates(
+        np.fromiter((message.header.stamp.sec for message in messages), np.int64, count),
+        np.fromiter((message.header.stamp.nanosec for message in messages), np.int64, count),
+        same, counts, starts, values, names.__getitem__)
+
+
+def _cdr_joint_states(raws) -> Optional[_JointStates]:
+    """Return the fields of little-endian CDR JointState messages, or None to deserialize."""
+    count = len(raws)
+    if not count:
+        return None
+    # Each message starts 4 bytes before an 8-byte boundary, so that its payload (after the
+    # 4-byte encapsulation header) is 8-aligned and its float64 arrays can be read in place.
+    lengths = np.fromiter(map(len, raws), np.int64, count)
+    padded = (lengths + 4 + 7) // 8 * 8
+    offsets = np.cumsum(padded) - padded + 4
+    pieces = []
+    for raw, padding in zip(raws, (padded - lengths).tolist()):
+        pieces += (raw, bytes(padding))
+    blob = b'\0' * 4 + b''.join(pieces)
+    data = np.frombuffer(blob, dtype=np.uint8)
+    table = np.empty((count, 10), dtype=np.int64)
+    if not _parse_joint_state_cdr(data, offsets, lengths, table):
+        return None
+    values = np.frombuffer(blob, dtype=np.float64, count=len(blob) // 8)
+    same = np.zeros(count, dtype=bool)
+    _same_names(data, table, same)
+
+    def names(number):
+        at, stop = int(table[number, 2]), int(table[number, 3])
+        found, place = [], at + 4
+        for _ in range(int.from_bytes(blob[at:at + 4], 'little')):
+            place = offsets[number] + 4 + -(-(place - offsets[number] - 4) // 4) * 4
+            size = int.from_bytes(blob[place:place + 4], 'little')
+            found.append(blob[place + 4:place + 4 + size].rstrip(b'\0').decode(
+                'utf-8', 'replace'))
+            place += 4 + size
+        if place > stop:
+            raise ValueError('corrupt name sequence')
+        return tuple(found)
+
+    return _JointStates(table[:, 0], table[:, 1], same,
+                        {kind: table[:, 4 + 2 * place] for place, kind in enumerate(_KIND_NAMES)},
+                        {kind: table[:, 5 + 2 * place] for place, kind in enumerate(_KIND_NAMES)},
+                        values, names)
+
+
+@njit(inline='always')
+def _cdr_uint32(data, at):
+    return (np.int64(data[at]) | (np.int64(data[at + 1]) << 8) | (np.int64(data[at + 2]) << 16)
+            | (np.int64(data[at + 3]) << 24))
+
+
+@njit(cache=True, nogil=True)
+def _parse_joint_state_cdr(data, offsets, lengths, table):
+    """
+    Fill ``table`` from little-endian CDR JointState messages; return False if one is not such.
+
+    Per message: sec, nanosec, the name block [start, end), then (count, first float64 index)
+    of position, velocity and effort. At the first message that is not plain little-endian
+    CDR of a JointState it returns False (the caller then deserializes them all).
+    """
+    for message in range(offsets.shape[0]):
+        begin = offsets[message]
+        end = begin + lengths[message]
+        if lengths[message] < 4 or data[begin] != 0 or data[begin + 1] != 1:
+            return False  # not CDR_LE
+        payload = begin + 4
+        at = payload
+        if at + 12 > end:
+            return False
+        seconds = _cdr_uint32(data, at)
+        if seconds >= 2 ** 31:
+            seconds -= 2 ** 32  # int32
+        table[message, 0] = seconds
+        table[message, 1] = _cdr_uint32(data, at + 4)
+        at = at + 8 + 4 + _cdr_uint32(data, at + 8)  # frame_id
+        at = payload + (at - payload + 3) // 4 * 4
+        if at + 4 > end:
+            return False
+        table[message, 2] = at
+        names = _cdr_uint32(data, at)
+        at += 4
+        for _ in range(names):
+            at = payload + (at - payload + 3) // 4 * 4
+            if at + 4 > end:
+                return False
+            size = _cdr_uint32(data, at)
+            if size < 1 or at + 4 + size > end or data[at + 3 + size] != 0:
+                return False
+            at += 4 + size
+        table[message, 3] = at
+        for kind in range(3):
+            at = payload + (at - payload + 3) // 4 * 4
+            if at + 4 > end:
+                return False
+            size = _cdr_uint32(data, at)
+            at += 4
+            if size > 0:
+                at = payload + (at - payload + 7) // 8 * 8
+            if at + 8 * size > end:
+                return False
+            table[message, 4 + 2 * kind] = size
+            table[message, 5 + 2 * kind] = at // 8
+            at += 8 * size
+        if end - at >= 8:  # more than padding left: not the message this reads
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _same_names(data, table, same):
+    """Set same[m] where message m's name block equals message m - 1's, byte for byte."""
+    same[0] = False
+    for message in range(1, table.shape[0]):
+        at, stop = table[message, 2], table[message, 3]
+        before, before_stop = table[message - 1, 2], table[message - 1, 3]
+        equal = stop - at == before_stop - before
+        if equal:
+            for index in range(stop - at):
+                if data[at + index] != data[before + index]:
+                    equal = False
+                    break
+        same[message] = equal
+
+
+class _Stamp:
+    """A header stamp for messages (sec, nanosec)."""
+
+    __slots__ = ('sec', 'nanosec')
+
+    def __init__(self, seconds, nanoseconds):
+        self.sec, self.nanosec = int(seconds), int(nanoseconds)
+
+
+def _joint_state_recording(name, topic, joint_names, fields: _JointStates,
+                           received_stamps: np.ndarray) -> Recording:
+    """Check the messages' fields and return the recording of the model's joints."""
+    # The joint layout is looked up only where the names change.
+    count = len(fields.same_names)
+    changes = np.flatnonzero(~fields.same_names)
+    run_of = np.cumsum(~fields.same_names) - 1
+    layouts = {}
+    run_layouts = []
+    for number in changes.tolist():
+        key = fields.names(number)
+        layout = layouts.get(key) or layouts.setdefault(key, _Layout(key, joint_names))
+        if layout.problem is not None:
+            at = _Stamp(fields.seconds[number], fields.nanoseconds[number])
+            raise _message_error(name, topic, number, at, layout.problem)
+        run_layouts.append(layout)
+    skip = np.array([layout.skip for layout in run_layouts], dtype=bool)
+    numbers = np.flatnonzero(~skip[run_of]) if count else np.empty(0, dtype=np.int64)
     samples = len(numbers)
+    skipped = count - samples
     if not samples:
         detail = (f'; {skipped} name none of the model joints ({", ".join(joint_names)})'
                   if skipped else '')
         raise ConfigError(f'{name}: no {JOINT_STATE_TYPE} messages with the model joints on '
                           f'{topic}{detail}')
-    widths = np.empty(samples, dtype=np.int64)
-    rows_of = {}
-    for place, (first, run_layout) in enumerate(runs):
-        stop = runs[place + 1][0] if place + 1 < len(runs) else samples
-        widths[first:stop] = run_layout.width
-        rows_of.setdefault(run_layout, []).append(np.arange(first, stop))
-    lengths = {kind: np.fromiter(map(len, rows), np.int64, samples)
-               for kind, rows in (('position', positions), ('velocity', velocities),
-                                  ('effort', efforts))}
-    for kind, count in lengths.items():
-        allowed = (count == widths) | ((count == 0) & (kind != 'position'))
+
+    def stamp(row):
+        return _Stamp(fields.seconds[numbers[row]], fields.nanoseconds[numbers[row]])
+
+    dof = len(joint_names)
+    runs = run_of[numbers]
+    widths = np.array([layout.width for layout in run_layouts], dtype=np.int64)[runs]
+    columns = np.array([layout.columns if not layout.skip else np.full(dof, -1)
+                        for layout in run_layouts], dtype=np.int64).reshape(-1, dof)[runs]
+    lengths = {kind: fields.counts[kind][numbers] for kind in _KIND_NAMES}
+    for kind, lengths_of_kind in lengths.items():
+        allowed = (lengths_of_kind == widths) | ((lengths_of_kind == 0) & (kind != 'position'))
         if not allowed.all():
             row = int(np.argmin(allowed))
-            raise _message_error(name, topic, numbers[row], stamps[row],
-                                 f'has {count[row]} {kind} values for {widths[row]} names')
-    seconds = np.fromiter(map(attrgetter('sec'), stamps), np.int64, samples)
-    nanoseconds = np.fromiter(map(attrgetter('nanosec'), stamps), np.int64, samples)
-    stamps = seconds * 1_000_000_000 + nanoseconds
+            raise _message_error(name, topic, int(numbers[row]), stamp(row),
+                                 f'has {lengths_of_kind[row]} {kind} values for {widths[row]} '
+                                 'names')
+    stamps = fields.seconds[numbers] * 1_000_000_000 + fields.nanoseconds[numbers]
     notes = []
     if skipped:
         notes.append(f'{skipped} {topic} messages without any model joint skipped')
     if not stamps.any():
-        stamps = np.array(received_stamps, dtype=np.int64)
+        stamps = received_stamps[numbers]
         notes.append('header stamps are all zero: time is the bag receive time')
-    arrays = {'position': _gather(positions, rows_of, samples, len(joint_names))}
-    if lengths['velocity'].all():
-        arrays['velocity'] = _gather(velocities, rows_of, samples, len(joint_names))
-    if lengths['effort'].all():
-        arrays['effort'] = _gather(efforts, rows_of, samples, len(joint_names))
+    arrays = {}
+    for kind in _KIND_NAMES:
+        if kind == 'position' or lengths[kind].all():
+            arrays[kind] = fields.values[fields.starts[kind][numbers][:, None] + columns]
     if samples < 2:
         raise ConfigError(f'{name}: 1 {topic} message with the model joints; a recording needs '
                           'at least 2')
@@ -856,18 +1027,6 @@ def _read_joint_states(name, reader, joint_names, topic) -> Recording:
 def _message_error(name, topic, number, stamp, problem) -> ConfigError:
     return ConfigError(f'{name}: {topic} message {number} (stamp '
                        f'{_format_stamp(stamp.sec * 1_000_000_000 + stamp.nanosec)}): {problem}')
-
-
-def _gather(rows, rows_of, samples: int, dof: int) -> np.ndarray:
-    """Stack per-message arrays, picking the model's joints by each layout's columns."""
-    out = np.empty((samples, dof))
-    for layout, runs in rows_of.items():
-        if len(runs) == 1 and len(runs[0]) == samples:
-            out[:] = np.array(rows)[:, layout.columns]
-            continue
-        numbers = np.concatenate(runs)
-        out[numbers] = np.array([rows[number] for number in numbers])[:, layout.columns]
-    return out
 
 
 def _format_stamp(stamp_ns: int) -> str:
@@ -1404,6 +1563,14 @@ def _compile():
         path = os.path.join(directory, 'compile.csv')
         write_csv(path, np.array([0.0, 0.1]), {'position.j': np.array([0.25, -0.5])})
         read_recording(path, ('j',))
+    # The bag reader's kernels, on an empty JointState (no rosbags needed).
+    message = np.zeros(36, dtype=np.uint8)
+    message[1] = 1
+    message[16] = 1
+    table = np.empty((1, 10), dtype=np.int64)
+    _parse_joint_state_cdr(message, np.zeros(1, dtype=np.int64), np.full(1, 36), table)
+    _same_names(message, table, np.empty(1, dtype=bool))
 
 
-register_kernels((_count_lines, _parse_rows, _format_rows), _compile)
+register_kernels((_count_lines, _parse_rows, _format_rows, _parse_joint_state_cdr,
+                  _same_names), _compile)

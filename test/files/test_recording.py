@@ -62,13 +62,14 @@ def _joint_state(typestore, stamp_ns, names, position, velocity=(), effort=()):
         velocity=np.asarray(velocity, dtype=float), effort=np.asarray(effort, dtype=float))
 
 
-def write_bag(path, storage, topics):
+def write_bag(path, storage, topics, little_endian=True):
     """
     Write a bag with rosbags' own writer.
 
     :param path: the bag directory.
     :param storage: 'mcap' or 'sqlite3'.
     :param topics: topic -> (message type, [(receive stamp [ns], message), ...]).
+    :param little_endian: the messages' CDR byte order.
     :return: path.
     """
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -78,7 +79,8 @@ def write_bag(path, storage, topics):
         for topic, (msgtype, messages) in topics.items():
             connection = writer.add_connection(topic, msgtype, typestore=typestore)
             for stamp, message in messages:
-                writer.write(connection, stamp, typestore.serialize_cdr(message, msgtype))
+                writer.write(connection, stamp, typestore.serialize_cdr(
+                    message, msgtype, little_endian=little_endian))
     return path
 
 
@@ -109,8 +111,23 @@ def _shuffled_joint_states(stamps, position, velocity, effort, typestore, grippe
     return messages
 
 
+def _bag_reader(monkeypatch, reader):
+    """Make read_recording use ``reader``; return the list of the compiled pass's results."""
+    from inverse_dynamics import recording
+    compiled = recording._cdr_joint_states
+    results = []
+
+    def spy(raws):
+        results.append(compiled(raws) if reader == 'compiled' else None)
+        return results[-1]
+    monkeypatch.setattr(recording, '_cdr_joint_states', spy)
+    return results
+
+
+# The compiled CDR pass and rosbags' deserializer (its fallback) give the same recording.
+@pytest.mark.parametrize('reader', ['compiled', 'deserializer'])
 @pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
-def test_bag_round_trip_by_name_and_csv_export(tmp_path, storage):
+def test_bag_round_trip_by_name_and_csv_export(tmp_path, monkeypatch, storage, reader):
     stamps, position, velocity, effort = _trajectory(400)
     typestore = _typestore()
     messages = _shuffled_joint_states(stamps, position, velocity, effort, typestore)
@@ -119,7 +136,9 @@ def test_bag_round_trip_by_name_and_csv_export(tmp_path, storage):
         '/other': ('std_msgs/msg/String', [(int(T0_NS), typestore.types['std_msgs/msg/String'](
             data='x'))]),
     })
+    passes = _bag_reader(monkeypatch, reader)
     recording = read_recording(bag, JOINTS)
+    assert len(passes) == 1 and (passes[0] is not None) == (reader == 'compiled')
     assert recording.joint_names == JOINTS
     np.testing.assert_array_equal(recording.stamps_ns, stamps)
     assert recording.stamps_ns.dtype == np.int64
@@ -142,6 +161,33 @@ def test_bag_round_trip_by_name_and_csv_export(tmp_path, storage):
     for kind in ('time', 'position', 'velocity', 'effort'):
         assert getattr(again, kind).tobytes() == getattr(recording, kind).tobytes(), kind
     assert again.acceleration is None
+
+
+def test_big_endian_and_odd_messages_read_as_rosbags_reads_them(tmp_path, monkeypatch):
+    # Big-endian CDR goes to rosbags' deserializer; frame ids and names of every length (CDR
+    # padding), empty arrays and unicode names take the compiled pass, with the same values.
+    typestore = _typestore()
+    stamps, position, velocity, effort = _trajectory(30, seed=5)
+    messages = []
+    for number, stamp in enumerate(stamps):
+        message = _joint_state(typestore, stamp, JOINTS + ('é' * (number % 5),),
+                               np.append(position[number], 1.5),
+                               np.append(velocity[number], 2.5) if number % 2 else ())
+        message.header.frame_id = 'f' * (number % 9)
+        messages.append((int(stamp), message))
+    little = write_bag(tmp_path / 'little', 'mcap', {'/joint_states': (JOINT_STATE, messages)})
+    big = write_bag(tmp_path / 'big', 'mcap', {'/joint_states': (JOINT_STATE, messages)},
+                    little_endian=False)
+    passes = _bag_reader(monkeypatch, 'compiled')
+    from_big = read_recording(big, JOINTS)
+    from_little = read_recording(little, JOINTS)
+    assert passes[0] is None and passes[1] is not None
+    for recording in (from_big, from_little):
+        np.testing.assert_array_equal(recording.position, position)
+        np.testing.assert_array_equal(recording.stamps_ns, stamps)
+        assert recording.velocity is None and recording.effort is None
+    assert passes[1].names(4) == JOINTS + ('éééé',)
+    assert passes[1].same_names.tolist() == [False] + [False] * 29
 
 
 @pytest.mark.parametrize('storage, suffix', [('mcap', '.mcap'), ('sqlite3', '.db3')])
@@ -711,12 +757,16 @@ BAD_INPUTS = [
 
 @pytest.mark.parametrize('make, message', [case[1:] for case in BAD_INPUTS],
                          ids=[case[0] for case in BAD_INPUTS])
-@pytest.mark.parametrize('mapped', [False, True], ids=['read', 'mapped'])
-def test_bad_input_is_rejected_with_its_message(tmp_path, monkeypatch, make, message, mapped):
-    # Large CSV files are mapped rather than read, and parsed in parts: the same messages.
-    if mapped:
+@pytest.mark.parametrize('other_paths', [False, True],
+                         ids=['as usual', 'CSV mapped, bag deserialized'])
+def test_bad_input_is_rejected_with_its_message(tmp_path, monkeypatch, make, message,
+                                                other_paths):
+    # Large CSV files are mapped rather than read, and parsed in parts; bags that the compiled
+    # CDR pass does not take are deserialized by rosbags: the same messages either way.
+    if other_paths:
         from inverse_dynamics import recording
         monkeypatch.setattr(recording, '_PARALLEL_BYTES', 0)
+        _bag_reader(monkeypatch, 'deserializer')
     path = make(tmp_path)
     with pytest.raises(ConfigError) as raised:
         read_recording(path, JOINTS)
