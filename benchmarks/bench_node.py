@@ -184,12 +184,16 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
     executor = make_executor(executor_kind, context)
     executor.add_node(node)
     spin_errors = []
+    # Set before the teardown: what the executor raises then is no failure of the measurement
+    # (shutting an EventsExecutor down while spin_once runs raises "Attempt to spin an
+    # already-spinning Executor" in the spinning thread).
+    closing = threading.Event()
 
     def spin():
         try:
             spin_executor(executor_kind, executor, context)
         except Exception as error:  # noqa: B902 - reported, the main thread decides
-            if context.ok():
+            if context.ok() and not closing.is_set():
                 spin_errors.append(repr(error))
 
     spinner = threading.Thread(target=spin, daemon=True)
@@ -224,6 +228,7 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
         after = process_cpu_seconds(target_pid)
         if cpu is not None and after is not None:
             result['idle_cpu_percent'] = 100.0 * (after - cpu)
+        closing.set()
         _close(rclpy, context, executor, node, spinner)
         return result
     time.sleep(0.2)
@@ -256,6 +261,7 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
     rss_after = process_rss_mb(target_pid)
     last = sequence[0]
     time.sleep(DRAIN_TIME)
+    closing.set()
     _close(rclpy, context, executor, node, spinner)
 
     published = recorder.published[first:last]
