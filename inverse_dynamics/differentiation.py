@@ -24,12 +24,24 @@ rad and m for positions.
 import math
 from typing import Optional
 
+from inverse_dynamics.dynamics import register_kernels
+from numba import njit
 import numpy as np
 
 AUTO_GAP_FACTOR = 5.0  # automatic gap limit: this many median stamp steps
 _STEP_HISTORY = 32  # stamp steps the median is taken over
 _STEPS_BEFORE_LIMIT = 4  # an automatic limit needs this many steps to know the period
 _LIMIT_EVERY = 8  # commits between recomputations of the automatic limit
+
+
+@njit(cache=True)
+def _difference(x, previous, value, dt, gain, filtered, out):
+    """Write (x - previous) / dt into out, low-passed (value + gain (raw - value)) if filtered."""
+    # Compiled: one call per message instead of five numpy operations in np.errstate; finite
+    # inputs 1e308 apart overflow to inf silently, and the caller drops a non-finite result.
+    for i in range(x.shape[0]):
+        raw = (x[i] - previous[i]) / dt
+        out[i] = value[i] + gain * (raw - value[i]) if filtered else raw
 
 
 class _BackwardDifference:
@@ -58,16 +70,10 @@ class _BackwardDifference:
             self._value[:] = 0.0
             self._samples = 1
             return self._value
-        # Finite inputs 1e308 apart overflow to inf: the caller drops a non-finite result, so
-        # numpy need not warn about it.
-        with np.errstate(over='ignore', invalid='ignore'):
-            raw = (x - self.previous) / dt
-            if self.samples == 1 or time_constant == 0.0:
-                # The first difference initializes the filter instead of ramping up from zero.
-                np.copyto(self._value, raw)
-            else:
-                np.copyto(self._value,
-                          self.value + (dt / (dt + time_constant)) * (raw - self.value))
+        # The first difference initializes the filter instead of ramping up from zero.
+        filtered = self.samples > 1 and time_constant != 0.0
+        _difference(x, self.previous, self.value, dt, dt / (dt + time_constant), filtered,
+                    self._value)
         self._samples = 2
         return self._value
 
@@ -111,6 +117,9 @@ class Differentiator:
         self._stamp = None
         self._next_stamp = None
         self._steps = np.zeros(_STEP_HISTORY)
+        # Load the compiled difference now rather than at the first message of a control loop.
+        zero = np.zeros(dof)
+        _difference(zero, zero, zero, 1.0, 0.5, True, np.empty(dof))
         self._step_count = 0
         self._auto_limit_ns = None
         self.dt = None
@@ -193,8 +202,23 @@ class Differentiator:
             self._step_count += 1
             if (self._step_count == _STEPS_BEFORE_LIMIT
                     or self._step_count % _LIMIT_EVERY == 0):
-                steps = self._steps[:min(self._step_count, _STEP_HISTORY)]
-                self._auto_limit_ns = AUTO_GAP_FACTOR * float(np.median(steps))
+                self._auto_limit_ns = AUTO_GAP_FACTOR * _median(
+                    self._steps[:min(self._step_count, _STEP_HISTORY)].tolist())
         self._stamp = self._next_stamp
         self._velocity.commit()
         self._acceleration.commit()
+
+
+def _median(values: list) -> float:
+    """Return the median of a few numbers as np.median does (a tenth of its time for 32)."""
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
+
+
+def _compile():
+    vector = np.zeros(1)
+    _difference(vector, vector, vector, 1.0, 0.5, True, np.empty(1))
+
+
+register_kernels((_difference,), _compile)

@@ -175,3 +175,11 @@ def test_overflowing_differences_give_inf_without_a_numpy_warning():
         warnings.simplefilter('error')
         velocity = differentiator.velocity(np.array([-1e308]))
     assert np.isinf(velocity[0])
+
+
+def test_the_automatic_limit_takes_numpy_s_median():
+    from inverse_dynamics.differentiation import _median
+    rng = np.random.default_rng(8)
+    for size in range(1, 33):
+        steps = rng.integers(9_000_000, 11_000_000, size).astype(float).tolist()
+        assert _median(steps) == float(np.median(steps)), size
