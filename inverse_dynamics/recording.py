@@ -855,23 +855,32 @@ def _cdr_joint_states(raws) -> Optional[_JointStates]:
     same = np.zeros(count, dtype=bool)
     _same_names(data, table, same)
 
+    decoded = {}  # name block -> names: two publishers taking turns decode twice, not always
+
     def names(number):
         at, stop = int(table[number, 2]), int(table[number, 3])
-        found, place = [], at + 4
-        for _ in range(int.from_bytes(blob[at:at + 4], 'little')):
-            place = offsets[number] + 4 + -(-(place - offsets[number] - 4) // 4) * 4
-            size = int.from_bytes(blob[place:place + 4], 'little')
-            found.append(blob[place + 4:place + 4 + size].rstrip(b'\0').decode(
-                'utf-8', 'replace'))
-            place += 4 + size
-        if place > stop:
-            raise ValueError('corrupt name sequence')
-        return tuple(found)
+        block = blob[at:stop]  # starts 4-aligned in its payload, so its bytes say it all
+        if block not in decoded:
+            decoded[block] = _decode_names(blob, at, stop, int(offsets[number]) + 4)
+        return decoded[block]
 
     return _JointStates(table[:, 0], table[:, 1], same,
                         {kind: table[:, 4 + 2 * place] for place, kind in enumerate(_KIND_NAMES)},
                         {kind: table[:, 5 + 2 * place] for place, kind in enumerate(_KIND_NAMES)},
                         values, names)
+
+
+def _decode_names(blob: bytes, at: int, stop: int, payload: int) -> tuple:
+    """Return the strings of the CDR sequence blob[at:stop] (aligned relative to payload)."""
+    found, place = [], at + 4
+    for _ in range(int.from_bytes(blob[at:at + 4], 'little')):
+        place = payload + -(-(place - payload) // 4) * 4
+        size = int.from_bytes(blob[place:place + 4], 'little')
+        found.append(blob[place + 4:place + 4 + size].rstrip(b'\0').decode('utf-8', 'replace'))
+        place += 4 + size
+    if place > stop:
+        raise ValueError('corrupt name sequence')
+    return tuple(found)
 
 
 @njit(inline='always')
