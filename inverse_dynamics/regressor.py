@@ -70,7 +70,8 @@ from typing import Tuple
 import weakref
 
 from inverse_dynamics.dynamics import (
-    _cross, _frames, _rotate_back, inverse_dynamics, prepare, register_kernels)
+    _cross, _frames, _rotate_back, _samples, _vector, inverse_dynamics, prepare,
+    register_kernels)
 from inverse_dynamics.model import (
     combine_bodies, ConfigError, make_joint, make_model, model_from_parameters, RobotModel)
 from numba import njit
@@ -198,21 +199,6 @@ def _chain(model: RobotModel):
                  np.array(model.gravity, dtype=np.float64))
         _CHAINS[model] = chain
     return chain
-
-
-def _vector(model: RobotModel, name: str, value) -> np.ndarray:
-    array = np.ascontiguousarray(value, dtype=np.float64)
-    if array.shape != (model.dof,):
-        raise ValueError(f'{name}: expected {model.dof} values for joints '
-                         f'{", ".join(model.joint_names)}, got shape {array.shape}')
-    return array
-
-
-def _samples(model: RobotModel, name: str, value) -> np.ndarray:
-    array = np.ascontiguousarray(value, dtype=np.float64)
-    if array.ndim != 2 or array.shape[1] != model.dof:
-        raise ValueError(f'{name}: expected shape (samples, {model.dof}), got {array.shape}')
-    return array
 
 
 def _smoothing(model: RobotModel, smoothing_velocity) -> np.ndarray:
