@@ -92,6 +92,19 @@ def joint_index(names: tuple, joint_names: tuple, other_joints: bool):
     return np.array([positions[name] for name in joint_names], dtype=np.intp)
 
 
+def remember_index(cache: Dict[tuple, Any], size: int, names: tuple, joint_names: tuple,
+                   other_joints: bool):
+    """
+    Return :func:`joint_index` of ``names`` and keep it in ``cache`` (emptied at ``size``).
+
+    The callers look ``names`` up in ``cache`` themselves first: a hit costs one dict lookup.
+    """
+    if len(cache) >= size:
+        cache.clear()
+    result = cache[names] = joint_index(names, joint_names, other_joints)
+    return result
+
+
 def _views(buffers: Sequence, dof: int):
     views = [np.frombuffer(buffer, dtype=np.float64) for buffer in buffers]
     for view in views:
@@ -151,13 +164,6 @@ class JointStep:
         self.prepared.saturated_inverse_dynamics(self.zeros, self.zeros, self.zeros, self.zeros,
                                                  self.effort, self.clipped)
 
-    def _index(self, names: tuple):
-        if len(self._index_cache) >= _INDEX_CACHE_SIZE:
-            self._index_cache.clear()
-        result = joint_index(names, self.joint_names, other_joints=True)
-        self._index_cache[names] = result
-        return result
-
     def compute(self, message, differentiator: Differentiator, wrench=None):
         """
         Fill the output buffers from ``message``.
@@ -172,7 +178,8 @@ class JointStep:
         names = tuple(message.name)
         index = self._index_cache.get(names)
         if index is None:
-            index = self._index(names)
+            index = remember_index(self._index_cache, _INDEX_CACHE_SIZE, names,
+                                   self.joint_names, other_joints=True)
         if index.__class__ is tuple:
             return index
         count = len(names)

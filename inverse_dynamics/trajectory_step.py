@@ -28,7 +28,7 @@ import array
 from typing import Any, Dict, Mapping
 
 from inverse_dynamics.dynamics import prepare
-from inverse_dynamics.joint_step import joint_index
+from inverse_dynamics.joint_step import remember_index
 from inverse_dynamics.model import RobotModel
 import numpy as np
 
@@ -63,13 +63,6 @@ class TrajectoryStep:
         self.saturated = 0
         self._index_cache: Dict[tuple, Any] = {}
 
-    def _index(self, names: tuple):
-        if len(self._index_cache) >= _INDEX_CACHE_SIZE:
-            self._index_cache.clear()
-        result = joint_index(names, self.joint_names, other_joints=False)
-        self._index_cache[names] = result
-        return result
-
     def _gather(self, points, field: str, count: int, optional: bool):
         """Return a field of every point as (points, joints) in message order, or a problem."""
         values = [getattr(point, field) for point in points]
@@ -94,7 +87,8 @@ class TrajectoryStep:
         names = tuple(message.joint_names)
         index = self._index_cache.get(names)
         if index is None:
-            index = self._index(names)
+            index = remember_index(self._index_cache, _INDEX_CACHE_SIZE, names,
+                                   self.joint_names, other_joints=False)
         if index.__class__ is tuple:
             return index
         points = message.points
