@@ -127,7 +127,25 @@ def require_sympy():
 
 
 @dataclass(frozen=True, eq=False)
-class SymbolicDynamics:
+class _SymbolicResult:
+    """What every closed-form result has: the joints, the symbols and the named parameters."""
+
+    joint_names: Tuple[str, ...]
+    q: tuple
+    qd: tuple
+    parameters: Mapping[str, Tuple[str, float]]
+
+    @property
+    def symbols(self) -> dict:
+        """Return every symbol by name (all real): ``sympy.sympify(text, locals=symbols)``."""
+        sp = require_sympy()
+        table = {str(symbol): symbol for symbol in self.q + self.qd}
+        table.update({name: sp.Symbol(name, real=True) for name in self.parameters})
+        return table
+
+
+@dataclass(frozen=True, eq=False)
+class SymbolicDynamics(_SymbolicResult):
     """
     Closed-form M(q), C(q, qd) and g(q) of a robot, as sympy immutable matrices (SI units).
 
@@ -137,22 +155,13 @@ class SymbolicDynamics:
     (parameter key, value).
     """
 
-    joint_names: Tuple[str, ...]
-    q: tuple
-    qd: tuple
-    parameters: Mapping[str, Tuple[str, float]]
     mass_matrix: object
     coriolis_matrix: object
     gravity_vector: object
 
-    @property
-    def symbols(self) -> dict:
-        """Return every symbol by name (all real): ``sympy.sympify(text, locals=symbols)``."""
-        return _symbol_table(self)
-
 
 @dataclass(frozen=True, eq=False)
-class SymbolicJacobians:
+class SymbolicJacobians(_SymbolicResult):
     """
     Closed-form link centres of mass and Jacobians (base-frame axes, SI units).
 
@@ -161,25 +170,9 @@ class SymbolicJacobians:
     :class:`SymbolicDynamics`.
     """
 
-    joint_names: Tuple[str, ...]
-    q: tuple
-    qd: tuple
-    parameters: Mapping[str, Tuple[str, float]]
     centres_of_mass: tuple
     linear: tuple
     angular: tuple
-
-    @property
-    def symbols(self) -> dict:
-        """Return every symbol by name (all real): ``sympy.sympify(text, locals=symbols)``."""
-        return _symbol_table(self)
-
-
-def _symbol_table(result) -> dict:
-    sp = require_sympy()
-    table = {str(symbol): symbol for symbol in result.q + result.qd}
-    table.update({name: sp.Symbol(name, real=True) for name in result.parameters})
-    return table
 
 
 def _exact(sp, value: float):
