@@ -20,7 +20,8 @@ Small chains of given joints, random chains, and a Pinocchio model built from th
 
 import math
 
-from inverse_dynamics import model_from_parameters
+from inverse_dynamics import (
+    coriolis_matrix, gravity_vector, mass_and_coriolis, mass_matrix, model_from_parameters)
 from inverse_dynamics.model import flatten_parameters, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
@@ -34,10 +35,12 @@ def joint(kind, axis, mass, com, inertia=(0, 0, 0, 0, 0, 0), xyz=(0, 0, 0), rpy=
                                 (float(v) for v in inertia)))}
 
 
-def chain_model(joints, gravity=(0.0, 0.0, -9.81)):
+def chain_model(joints, gravity=(0.0, 0.0, -9.81), payload=None):
     tree = {'joints': [f'j{index}' for index in range(len(joints))],
             'gravity': [float(v) for v in gravity]}
     tree.update({f'j{index}': joint for index, joint in enumerate(joints)})
+    if payload is not None:
+        tree['payload'] = payload
     return model_from_parameters(flatten_parameters(tree), 'test')
 
 
@@ -74,6 +77,18 @@ def pinocchio_model(model):
                                 pin.SE3.Identity())
     chain.gravity = pin.Motion(model.gravity, np.zeros(3))
     return chain
+
+
+def assert_matrices_match(model, chain, data, q, qd):
+    """Assert that M, C and g (each way the API gives them) equal Pinocchio's at (q, qd)."""
+    expected_mass = pin.crba(chain, data, q).copy()
+    expected_mass = np.triu(expected_mass) + np.triu(expected_mass, 1).T
+    mass, coriolis = mass_and_coriolis(model, q, qd)
+    assert_close(mass, expected_mass)
+    assert_close(mass_matrix(model, q), expected_mass)
+    assert_close(coriolis, pin.computeCoriolisMatrix(chain, data, q, qd))
+    assert_close(coriolis_matrix(model, q, qd), pin.computeCoriolisMatrix(chain, data, q, qd))
+    assert_close(gravity_vector(model, q), pin.computeGeneralizedGravity(chain, data, q))
 
 
 def assert_close(actual, expected, rtol=1e-9):

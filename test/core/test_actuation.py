@@ -23,10 +23,9 @@ plus that closed form.
 
 import math
 
-from chains import assert_close, pinocchio_model, random_chain
+from chains import assert_close, assert_matrices_match, pinocchio_model, random_chain
 from inverse_dynamics import (
     ConfigError,
-    coriolis_matrix,
     gravity_vector,
     inverse_dynamics,
     inverse_dynamics_batch,
@@ -94,14 +93,7 @@ def test_armature_and_payload_match_pinocchio(seed_value):
     data = chain.createData()
     for _ in range(3):
         q, qd, qdd = rng.uniform(-2, 2, (3, model.dof))
-        expected_mass = pin.crba(chain, data, q).copy()
-        expected_mass = np.triu(expected_mass) + np.triu(expected_mass, 1).T
-        mass, coriolis = mass_and_coriolis(model, q, qd)
-        assert_close(mass, expected_mass)
-        assert_close(mass_matrix(model, q), expected_mass)
-        assert_close(coriolis, pin.computeCoriolisMatrix(chain, data, q, qd))
-        assert_close(coriolis_matrix(model, q, qd), pin.computeCoriolisMatrix(chain, data, q, qd))
-        assert_close(gravity_vector(model, q), pin.computeGeneralizedGravity(chain, data, q))
+        assert_matrices_match(model, chain, data, q, qd)
         rigid_tau = pin.rnea(chain, data, q, qd, qdd)
         assert_close(inverse_dynamics(model, q, qd, qdd, include_friction=False), rigid_tau)
         assert_close(inverse_dynamics(model, q, qd, qdd),

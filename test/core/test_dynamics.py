@@ -17,7 +17,8 @@
 import array
 import math
 
-from chains import assert_close, chain_model, joint, pinocchio_model, random_chain
+from chains import (
+    assert_close, assert_matrices_match, chain_model, joint, pinocchio_model, random_chain)
 from inverse_dynamics import (
     coriolis_matrix,
     gravity_vector,
@@ -174,14 +175,7 @@ def test_random_chain_matches_pinocchio(seed_value):
     data = chain.createData()
     for _ in range(3):
         q, qd, qdd = rng.uniform(-2, 2, (3, model.dof))
-        expected_mass = pin.crba(chain, data, q).copy()
-        expected_mass = np.triu(expected_mass) + np.triu(expected_mass, 1).T
-        mass, coriolis = mass_and_coriolis(model, q, qd)
-        assert_close(mass, expected_mass)
-        assert_close(mass_matrix(model, q), expected_mass)
-        assert_close(coriolis, pin.computeCoriolisMatrix(chain, data, q, qd))
-        assert_close(coriolis_matrix(model, q, qd), pin.computeCoriolisMatrix(chain, data, q, qd))
-        assert_close(gravity_vector(model, q), pin.computeGeneralizedGravity(chain, data, q))
+        assert_matrices_match(model, chain, data, q, qd)
         assert_close(inverse_dynamics(model, q, qd, qdd), pin.rnea(chain, data, q, qd, qdd))
 
 

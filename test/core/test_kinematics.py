@@ -19,6 +19,7 @@ import math
 import subprocess
 import sys
 
+from chains import pinocchio_model
 from inverse_dynamics import load_model, mass_matrix, model_from_parameters
 from inverse_dynamics.kinematics import (
     com_jacobians,
@@ -63,20 +64,10 @@ def random_chain(rng, dof):
 
 def pinocchio_chain(model):
     """Return the chain as a Pinocchio model with a frame at each link's CoM, and the frames."""
-    chain = pin.Model()
-    parent = 0
-    frames = []
-    for joint in model.joints:
-        kind = (pin.JointModelPrismaticUnaligned if joint.is_prismatic
-                else pin.JointModelRevoluteUnaligned)
-        parent = chain.addJoint(parent, kind(joint.axis),
-                                pin.SE3(rpy_to_matrix(joint.origin_rpy), joint.origin_xyz),
-                                joint.name)
-        chain.appendBodyToJoint(parent, pin.Inertia(joint.mass, joint.com, joint.inertia),
-                                pin.SE3.Identity())
-        frames.append(chain.addFrame(pin.Frame(f'{joint.name}_com', parent,
-                                               pin.SE3(np.eye(3), joint.com),
-                                               pin.FrameType.OP_FRAME)))
+    chain = pinocchio_model(model)
+    frames = [chain.addFrame(pin.Frame(f'{joint.name}_com', index, pin.SE3(np.eye(3), joint.com),
+                                       pin.FrameType.OP_FRAME))
+              for index, joint in enumerate(model.joints, start=1)]
     return chain, frames
 
 

@@ -15,9 +15,9 @@
 """The torque regressor against the RNEA, Pinocchio's regressor and closed forms."""
 
 import math
-from pathlib import Path
 import re
 
+from chains import assert_close, chain_model, joint as chain_joint, pinocchio_model
 from inverse_dynamics import (
     ConfigError, inverse_dynamics, load_model, model_from_parameters, model_to_parameters,
     regressor as regressor_module)
@@ -34,36 +34,9 @@ from inverse_dynamics.regressor import (
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import CONFIG
 
-CONFIG = Path(__file__).resolve().parents[2] / 'config'
 SHIPPED = ('seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml')
-
-
-def _flatten(tree, prefix=''):
-    flat = {}
-    for key, value in tree.items():
-        if isinstance(value, dict):
-            flat.update(_flatten(value, f'{prefix}{key}.'))
-        else:
-            flat[f'{prefix}{key}'] = value
-    return flat
-
-
-def _joint(kind, axis, mass, com, inertia=(0, 0, 0, 0, 0, 0), xyz=(0, 0, 0), rpy=(0, 0, 0)):
-    return {'type': kind, 'axis': [float(v) for v in axis], 'mass': float(mass),
-            'com': [float(v) for v in com], 'origin_xyz': [float(v) for v in xyz],
-            'origin_rpy': [float(v) for v in rpy],
-            'inertia': dict(zip(('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz'),
-                                (float(v) for v in inertia)))}
-
-
-def _model(joints, gravity=(0.0, 0.0, -9.81), payload=None):
-    tree = {'joints': [f'j{index}' for index in range(len(joints))],
-            'gravity': [float(v) for v in gravity]}
-    tree.update({f'j{index}': joint for index, joint in enumerate(joints)})
-    if payload is not None:
-        tree['payload'] = payload
-    return model_from_parameters(_flatten(tree), 'test')
 
 
 def _random_inertia(rng, mass):
@@ -93,7 +66,7 @@ def random_chain(rng, dof, massless=0.0, drives=False, payload=False):
         com = rng.uniform(-0.3, 0.3, 3)
         if rng.random() < massless:
             mass, com, inertia = 0.0, np.zeros(3), np.zeros((3, 3))
-        joint = _joint(
+        joint = chain_joint(
             'prismatic' if rng.random() < 0.3 else 'revolute',
             rng.normal(size=3) * rng.uniform(0.5, 2.0), mass, com,
             inertia[np.triu_indices(3)], rng.uniform(-0.5, 0.5, 3),
@@ -113,29 +86,7 @@ def random_chain(rng, dof, massless=0.0, drives=False, payload=False):
                  'inertia': dict(zip(('ixx', 'ixy', 'ixz', 'iyy', 'iyz', 'izz'),
                                      _random_inertia(rng, mass)[np.triu_indices(3)].tolist())),
                  'joint': f'j{rng.integers(dof)}'}
-    return _model(joints, gravity=rng.normal(size=3) * 5.0, payload=extra)
-
-
-def pinocchio_model(model):
-    """Return the same chain as a Pinocchio model, built from the same numbers."""
-    chain = pin.Model()
-    parent = 0
-    for joint in model.joints:
-        kind = (pin.JointModelPrismaticUnaligned if joint.is_prismatic
-                else pin.JointModelRevoluteUnaligned)
-        parent = chain.addJoint(parent, kind(joint.axis),
-                                pin.SE3(rpy_to_matrix(joint.origin_rpy), joint.origin_xyz),
-                                joint.name)
-        chain.appendBodyToJoint(parent, pin.Inertia(joint.mass, joint.com, joint.inertia),
-                                pin.SE3.Identity())
-    chain.gravity.linear = model.gravity
-    return chain
-
-
-def assert_close(actual, expected, rtol):
-    """Assert agreement to rtol relative to max(1, the largest entry of the reference)."""
-    scale = max(1.0, float(np.abs(expected).max()))
-    np.testing.assert_allclose(actual, expected, rtol=rtol, atol=rtol * scale)
+    return chain_model(joints, gravity=rng.normal(size=3) * 5.0, payload=extra)
 
 
 def drive_values(model):
