@@ -32,6 +32,7 @@ import shutil
 import subprocess
 import sys
 
+from bags import JOINT_STATE, joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, load_model, mass_matrix)
 from inverse_dynamics.dynamics import friction_vector
@@ -47,7 +48,6 @@ import yaml
 
 JOINTS = tuple(f'joint{number}' for number in range(1, 7))
 T0_NS = 1_700_000_000_123_456_789
-JOINT_STATE = 'sensor_msgs/msg/JointState'
 ROUNDING = 1e-8  # [rad/s, rad/s^2] round-off of the differentiator, with room (test_recording)
 
 # q_j(t) = centre_j + sum_m amplitude_jm sin(omega_m t + phase_jm) [rad | m]
@@ -245,33 +245,8 @@ def test_positions_only_give_efforts_within_the_derivation_bound(tmp_path, robot
     assert comments[1] in out and comments[2] in out
 
 
-def _typestore():
-    from rosbags.typesys import get_typestore, Stores
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
-def _joint_state(typestore, stamp_ns, names, position, velocity):
-    types = typestore.types
-    seconds, nanoseconds = divmod(int(stamp_ns), 1_000_000_000)
-    return types[JOINT_STATE](
-        header=types['std_msgs/msg/Header'](
-            stamp=types['builtin_interfaces/msg/Time'](sec=seconds, nanosec=nanoseconds),
-            frame_id='base'),
-        name=list(names), position=np.asarray(position, dtype=float),
-        velocity=np.asarray(velocity, dtype=float), effort=np.zeros(0))
-
-
-def write_bag(path, storage, topics):
-    """Write topic -> (type, [(receive stamp [ns], message)]) with rosbags' own writer."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    typestore = _typestore()
-    plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
-    with Writer(path, version=9, storage_plugin=plugin) as writer:
-        for topic, (msgtype, messages) in topics.items():
-            connection = writer.add_connection(topic, msgtype, typestore=typestore)
-            for stamp, message in messages:
-                writer.write(connection, stamp, typestore.serialize_cdr(message, msgtype))
-    return path
+def _joint_state(store, stamp_ns, names, position, velocity):
+    return joint_state(store, stamp_ns, names, position, velocity, frame_id='base')
 
 
 def shuffled_joint_states(stamps, position, velocity):

@@ -28,6 +28,7 @@ import subprocess
 import sys
 import textwrap
 
+from bags import JOINT_STATE, joint_state as _joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import ConfigError, load_model
 from inverse_dynamics.recording import (
     complete,
@@ -43,45 +44,6 @@ import pytest
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
 JOINTS = ('shoulder', 'elbow', 'wrist')
 T0_NS = 1_700_000_000_123_456_789  # a realistic epoch stamp: float64 seconds would lose ns
-JOINT_STATE = 'sensor_msgs/msg/JointState'
-
-
-def _typestore():
-    from rosbags.typesys import get_typestore, Stores
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
-def _joint_state(typestore, stamp_ns, names, position, velocity=(), effort=()):
-    types = typestore.types
-    seconds, nanoseconds = divmod(int(stamp_ns), 1_000_000_000)
-    return types[JOINT_STATE](
-        header=types['std_msgs/msg/Header'](
-            stamp=types['builtin_interfaces/msg/Time'](sec=seconds, nanosec=nanoseconds),
-            frame_id=''),
-        name=list(names), position=np.asarray(position, dtype=float),
-        velocity=np.asarray(velocity, dtype=float), effort=np.asarray(effort, dtype=float))
-
-
-def write_bag(path, storage, topics, little_endian=True):
-    """
-    Write a bag with rosbags' own writer.
-
-    :param path: the bag directory.
-    :param storage: 'mcap' or 'sqlite3'.
-    :param topics: topic -> (message type, [(receive stamp [ns], message), ...]).
-    :param little_endian: the messages' CDR byte order.
-    :return: path.
-    """
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    typestore = _typestore()
-    plugin = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}[storage]
-    with Writer(path, version=9, storage_plugin=plugin) as writer:
-        for topic, (msgtype, messages) in topics.items():
-            connection = writer.add_connection(topic, msgtype, typestore=typestore)
-            for stamp, message in messages:
-                writer.write(connection, stamp, typestore.serialize_cdr(
-                    message, msgtype, little_endian=little_endian))
-    return path
 
 
 def _trajectory(samples, seed=0):
