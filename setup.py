@@ -42,11 +42,11 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'inverse_dynamics_node = inverse_dynamics.cli:node_main',
-            'compute_torques = inverse_dynamics.compute_torques:main',
-            'urdf_to_params = inverse_dynamics.urdf_to_params:main',
-            'torque_profile = inverse_dynamics.torque_profile:main',
-            'identify_dynamics = inverse_dynamics.identify_dynamics:main',
+            'inverse_dynamics_node = inverse_dynamics.tools.cli:node_main',
+            'compute_torques = inverse_dynamics.tools.compute_torques:main',
+            'urdf_to_params = inverse_dynamics.tools.urdf_to_params:main',
+            'torque_profile = inverse_dynamics.tools.torque_profile:main',
+            'identify_dynamics = inverse_dynamics.tools.identify_dynamics:main',
         ],
     },
 )

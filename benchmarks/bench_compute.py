@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Compute benchmark: inverse_dynamics.dynamics side by side with Pinocchio, in one process.
+Compute benchmark: the package's dynamics side by side with Pinocchio, in one process.
 
 Both libraries get the same robots, built from the same numbers: the seed robot (rigid
 variant, ``config/seed_robot_rigid.yaml``) and a 7-joint Panda-like arm with dense inertia
@@ -33,16 +33,11 @@ import statistics
 import sys
 import timeit
 
-from inverse_dynamics.dynamics import coriolis_matrix
-from inverse_dynamics.dynamics import gravity_vector
-from inverse_dynamics.dynamics import inverse_dynamics
-from inverse_dynamics.dynamics import inverse_dynamics_batch
-from inverse_dynamics.dynamics import mass_and_coriolis
-from inverse_dynamics.dynamics import mass_matrix
-from inverse_dynamics.model import DEFAULT_GRAVITY
-from inverse_dynamics.model import INERTIA_KEYS
-from inverse_dynamics.model import model_from_parameters
-from inverse_dynamics.params_file import load_parameters_file
+from inverse_dynamics.mathematics.dynamics import (
+    coriolis_matrix, gravity_vector, inverse_dynamics, inverse_dynamics_batch, mass_and_coriolis,
+    mass_matrix)
+from inverse_dynamics.mathematics.model import DEFAULT_GRAVITY, INERTIA_KEYS, model_from_parameters
+from inverse_dynamics.robot_files.params_file import load_parameters_file
 import numpy as np
 import pinocchio as pin
 

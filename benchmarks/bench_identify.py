@@ -18,7 +18,7 @@ Identification benchmark: a 6-joint arm's parameters from 20 000 samples.
 The arm is the UR5 of example-robot-data (its URDF converted by this package), with masses,
 centres of mass and inertias perturbed by up to +-30 % and drives added as the "true" robot;
 its URDF values are the prior. The samples follow an excitation trajectory of
-:func:`inverse_dynamics.identification.excitation_trajectory` (200 s at 100 Hz), with Gaussian
+:func:`inverse_dynamics.offline.excitation.excitation_trajectory` (200 s at 100 Hz), with Gaussian
 effort noise. Timed: the compression of the samples, the base parameters and the physically
 consistent fit (:func:`regression_data` + :func:`identify`), best of ``--rounds``; the first
 call's compilation is not. Prints a table and ``IDENTIFY_JSON {...}`` as its last line.
@@ -32,9 +32,9 @@ import json
 import time
 
 from inverse_dynamics import inverse_dynamics_batch, model_from_parameters, model_to_parameters
-from inverse_dynamics.identification import (
-    default_limits, excitation_trajectory, identify, regression_data, rms_errors)
-from inverse_dynamics.urdf import model_from_urdf
+from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
+from inverse_dynamics.offline.identification import identify, regression_data, rms_errors
+from inverse_dynamics.robot_files.urdf import model_from_urdf
 import numpy as np
 
 SAMPLES = 20_000

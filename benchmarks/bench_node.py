@@ -321,7 +321,8 @@ def node_command(executor_kind='node'):
         if os.path.exists(script):
             return [script] + ros_arguments
         return [sys.executable, '-c',
-                'import sys; from inverse_dynamics.node import main; sys.exit(main())'
+                'import sys; from inverse_dynamics.node.inverse_dynamics_node import main; '
+                'sys.exit(main())'
                 ] + ros_arguments
     return [sys.executable, os.path.join(BENCHMARK_DIRECTORY, 'node_runner.py'),
             '--executor', executor_kind] + ros_arguments
@@ -461,7 +462,7 @@ def _ratio(numerator, denominator):
 def _node_available():
     try:
         import importlib.util
-        return importlib.util.find_spec('inverse_dynamics.node') is not None
+        return importlib.util.find_spec('inverse_dynamics.node.inverse_dynamics_node') is not None
     except ImportError:
         return False
 
@@ -478,7 +479,8 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         more than ``SATURATED_LOSS`` of its messages.
     :param sweep_duration: measured time per sweep point [s].
     :param executor_duration: measured time per executor combination [s]; 0 skips them.
-    :param include_node: run the real node (default: if ``inverse_dynamics.node`` exists).
+    :param include_node: run the real node (default: if
+        ``inverse_dynamics.node.inverse_dynamics_node`` exists).
     :param driver_executor: the drivers' executor (the lightest leaves most CPU to the target).
     :param relay_executor: the null relay's executor; match the node's for a fair floor.
     :param log: called with progress lines.

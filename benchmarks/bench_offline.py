@@ -40,11 +40,12 @@ import sys
 import tempfile
 import time
 
-from inverse_dynamics import torque_profile
-from inverse_dynamics.params_file import load_model
-from inverse_dynamics.recording import (
-    complete, JOINT_STATE_TYPE, read_recording, write_csv, write_joint_state_bag)
-from inverse_dynamics.torque_profile import compute_efforts, summarize
+from inverse_dynamics.offline.bags import JOINT_STATE_TYPE, write_joint_state_bag
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.profiles import compute_efforts, summarize
+from inverse_dynamics.offline.recording import complete, read_recording
+from inverse_dynamics.robot_files.params_file import load_model
+from inverse_dynamics.tools import torque_profile
 import numpy as np
 
 SEED_FILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config',
@@ -141,7 +142,7 @@ def console_script_seconds(path):
     """Return the wall time [s] of the installed console script, start-up included."""
     script = os.path.join(os.path.dirname(sys.executable), 'torque_profile')
     command = [script] if os.path.exists(script) else [
-        sys.executable, '-m', 'inverse_dynamics.torque_profile']
+        sys.executable, '-m', 'inverse_dynamics.tools.torque_profile']
     started = time.perf_counter()
     subprocess.run(command + ['--params-file', SEED_FILE, path], check=True,
                    stdout=subprocess.DEVNULL, timeout=600)

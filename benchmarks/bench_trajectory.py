@@ -22,7 +22,7 @@ on the same topics with the same QoS, so it pays the same DDS and serialization 
 else. A driver process sends one trajectory at a time (a new one 20 ms after each answer) and
 records the round trip, publish to answer, with one clock. Relay and node runs are interleaved
 in segments (relay, node, node, relay, ...); the p50 ratio node / relay is the figure. The
-driver also times :class:`~inverse_dynamics.trajectory_step.TrajectoryStep` on the same
+driver also times :class:`~inverse_dynamics.node.trajectory_step.TrajectoryStep` on the same
 message in its own process: the compute part per point (reading the points, the batch of
 efforts, writing them back).
 
@@ -51,8 +51,8 @@ BENCHMARK_DIRECTORY = os.path.dirname(os.path.abspath(__file__))
 
 def write_robot_file(directory):
     """Write the Panda-like arm as a robot file in ``directory``; return its path."""
-    from inverse_dynamics.model import model_to_parameters
-    from inverse_dynamics.params_file import (
+    from inverse_dynamics.mathematics.model import model_to_parameters
+    from inverse_dynamics.robot_files.params_file import (
         format_parameter_file, model_from_node_parameters, write_text_file)
 
     model = model_from_node_parameters(panda_like_parameters(), 'panda_like')
@@ -80,7 +80,7 @@ def make_trajectory(joint_names, points=POINTS, seed=3):
 
 
 def _spin(node):
-    from inverse_dynamics.node import spin
+    from inverse_dynamics.node.inverse_dynamics_node import spin
     try:
         spin(node)
     except KeyboardInterrupt:
@@ -89,9 +89,9 @@ def _spin(node):
 
 def relay_main():
     """Republish every joint_trajectory unchanged: the floor the node is compared with."""
+    from inverse_dynamics.node.inverse_dynamics_node import TRAJECTORY_QOS
     import rclpy
     from rclpy.node import Node
-    from inverse_dynamics.node import TRAJECTORY_QOS
     from trajectory_msgs.msg import JointTrajectory
 
     rclpy.init()
@@ -112,11 +112,11 @@ def driver_main(count, ready_timeout):
     """Send ``count`` trajectories one at a time; print the round trips and the compute time."""
     import threading
 
+    from inverse_dynamics.node.inverse_dynamics_node import TRAJECTORY_QOS
+    from inverse_dynamics.node.options import NODE_OPTIONS
+    from inverse_dynamics.node.trajectory_step import TrajectoryStep
+    from inverse_dynamics.robot_files.params_file import model_from_node_parameters
     import rclpy
-    from inverse_dynamics.node import TRAJECTORY_QOS
-    from inverse_dynamics.params_file import model_from_node_parameters
-    from inverse_dynamics.trajectory_step import TrajectoryStep
-    from inverse_dynamics.options import NODE_OPTIONS
     from rclpy.node import Node
     from trajectory_msgs.msg import JointTrajectory
 

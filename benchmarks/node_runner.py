@@ -24,8 +24,8 @@ Run: ``python benchmarks/node_runner.py --executor events_once --ros-args --para
 
 import sys
 
-from inverse_dynamics.node import InverseDynamicsNode
-from inverse_dynamics.params_file import parameter_file_arguments
+from inverse_dynamics.node.inverse_dynamics_node import InverseDynamicsNode
+from inverse_dynamics.robot_files.params_file import parameter_file_arguments
 from spinning import run_process
 
 

@@ -27,7 +27,7 @@ Run: ``python benchmarks/null_relay.py [--executor single|events|events_once]`` 
 
 import sys
 
-from inverse_dynamics.node import INPUT_QOS, OUTPUT_QOS
+from inverse_dynamics.node.inverse_dynamics_node import INPUT_QOS, OUTPUT_QOS
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from spinning import run_process

@@ -20,8 +20,8 @@ The executor choices the end-to-end benchmark compares, for driver, relay and no
   this dispatches no callback at all and keeps a core busy; it is kept as a choice so the
   benchmark shows it rather than hides it.
 - ``events_once``: the same EventsExecutor driven by ``spin_once(timeout_sec)`` in a loop
-  (:func:`inverse_dynamics.node.spin_until`, the loop the shipped node spins with)
-  until the context shuts down, which does dispatch (callbacks run from C++, without the
+  (:func:`inverse_dynamics.node.inverse_dynamics_node.spin_until`, the loop the shipped node spins
+  with) until the context shuts down, which does dispatch (callbacks run from C++, without the
   Python wait-set rebuild of the SingleThreadedExecutor).
 
 rclpy is imported only when an executor is made, so the benchmark's orchestrator, which starts
@@ -62,7 +62,8 @@ def spin(kind, executor, context):
     from rclpy.executors import ExternalShutdownException
     try:
         if kind == 'events_once':
-            from inverse_dynamics.node import spin_until  # the node's own loop, the same code
+            # the node's own loop, the same code
+            from inverse_dynamics.node.inverse_dynamics_node import spin_until
             spin_until(executor, context)
         else:
             executor.spin()

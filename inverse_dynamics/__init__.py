@@ -15,16 +15,25 @@
 """
 Inverse dynamics of serial arms: tau = M(q) qdd + C(q, qd) qd + g(q).
 
-The core (this package without :mod:`inverse_dynamics.node` and :mod:`inverse_dynamics.testing`)
-needs numpy, numba and PyYAML and never imports ROS::
+The public Python API: every name below, whatever subpackage it lives in (the subpackages'
+module paths are internal and may change). The core needs numpy, numba and PyYAML and never
+imports ROS; the test harness' names (``RosContext``, ``Probe``, ``running_node``, ...) come
+from :mod:`inverse_dynamics.testing`, which needs rclpy, and are imported when first used::
 
     from inverse_dynamics import load_model, inverse_dynamics
     model = load_model('config/seed_robot.yaml')
     tau = inverse_dynamics(model, q, qd, qdd)
+
+The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form),
+``robot_files`` (parameter YAML, URDF), ``node`` (the ROS 2 node), ``offline`` (recordings,
+profiles, identification), ``tools`` (the console tools).
 """
 
-from inverse_dynamics.dynamics import (
+import importlib
+
+from inverse_dynamics.mathematics.dynamics import (
     coriolis_matrix,
+    friction_vector,
     gravity_vector,
     inverse_dynamics,
     inverse_dynamics_batch,
@@ -32,37 +41,119 @@ from inverse_dynamics.dynamics import (
     mass_matrix,
     prepare,
     PreparedModel,
+    tip_jacobian,
+    wrench_efforts,
 )
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.model import (
     ConfigError,
+    Frame,
     Joint,
+    make_joint,
+    make_model,
+    make_payload,
     model_from_parameters,
     model_to_parameters,
     model_warnings,
+    Payload,
     RobotModel,
+    with_payload,
 )
-from inverse_dynamics.params_file import (
+from inverse_dynamics.robot_files.params_file import (
     load_model,
     load_parameters_file,
     model_from_node_parameters,
 )
 
+# Imported when first used: the URDF reader, the regressor, the offline work and the harness
+# cost import time that the node and most tools do not need (and the harness needs rclpy).
+_LAZY = {
+    'convert_urdf': 'inverse_dynamics.robot_files.urdf',
+    'model_from_urdf': 'inverse_dynamics.robot_files.urdf',
+    'parameters_from_urdf': 'inverse_dynamics.robot_files.urdf',
+    'forward_kinematics': 'inverse_dynamics.mathematics.kinematics',
+    'model_from_parameter_vector': 'inverse_dynamics.mathematics.regressor',
+    'model_to_parameter_vector': 'inverse_dynamics.mathematics.regressor',
+    'parameter_names': 'inverse_dynamics.mathematics.regressor',
+    'torque_regressor': 'inverse_dynamics.mathematics.regressor',
+    'torque_regressor_batch': 'inverse_dynamics.mathematics.regressor',
+    'complete': 'inverse_dynamics.offline.recording',
+    'read_recording': 'inverse_dynamics.offline.recording',
+    'Recording': 'inverse_dynamics.offline.recording',
+    'write_csv': 'inverse_dynamics.offline.csv_files',
+    'write_joint_state_bag': 'inverse_dynamics.offline.bags',
+    'excitation_trajectory': 'inverse_dynamics.offline.excitation',
+    'identify': 'inverse_dynamics.offline.identification',
+    'regression_data': 'inverse_dynamics.offline.identification',
+    'Probe': 'inverse_dynamics.testing',
+    'RosContext': 'inverse_dynamics.testing',
+    'running_node': 'inverse_dynamics.testing',
+    'start_node': 'inverse_dynamics.testing',
+    'unique_namespace': 'inverse_dynamics.testing',
+    'wait_for': 'inverse_dynamics.testing',
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
+    'complete',
     'ConfigError',
-    'Joint',
-    'PreparedModel',
-    'RobotModel',
+    'convert_urdf',
     'coriolis_matrix',
+    'excitation_trajectory',
+    'forward_kinematics',
+    'Frame',
+    'friction_vector',
     'gravity_vector',
+    'identify',
     'inverse_dynamics',
     'inverse_dynamics_batch',
+    'Joint',
     'load_model',
     'load_parameters_file',
+    'make_joint',
+    'make_model',
+    'make_payload',
     'mass_and_coriolis',
     'mass_matrix',
     'model_from_node_parameters',
+    'model_from_parameter_vector',
     'model_from_parameters',
+    'model_from_urdf',
+    'model_to_parameter_vector',
     'model_to_parameters',
     'model_warnings',
+    'parameter_names',
+    'parameters_from_urdf',
+    'Payload',
     'prepare',
+    'PreparedModel',
+    'Probe',
+    'read_recording',
+    'Recording',
+    'regression_data',
+    'RobotModel',
+    'RosContext',
+    'running_node',
+    'start_node',
+    'tip_jacobian',
+    'torque_regressor',
+    'torque_regressor_batch',
+    'unique_namespace',
+    'wait_for',
+    'with_payload',
+    'write_csv',
+    'write_joint_state_bag',
+    'wrench_efforts',
 ]

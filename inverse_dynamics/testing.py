@@ -31,11 +31,12 @@ For tests of a system with this node in it, without launch files::
 :class:`RosContext` is a private rclpy context on its own domain with an executor spinning in a
 background thread; :class:`Probe` is the test's side of the node's topics (it publishes
 ``joint_states`` and keeps every ``joint_torques``, ``effort_commands`` and ``/diagnostics``
-message); :func:`running_node` puts the two and an :class:`~inverse_dynamics.node.
-InverseDynamicsNode` together and shuts everything down cleanly. DDS stays on this machine:
-unless the environment says otherwise, ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to
-``LOCALHOST`` before the context starts, and the domain id is ``ROS_DOMAIN_ID`` or one derived
-from the process id. With :mod:`inverse_dynamics.node`, the only module that imports rclpy.
+message); :func:`running_node` puts the two and an
+:class:`~inverse_dynamics.node.inverse_dynamics_node.InverseDynamicsNode` together and shuts
+everything down cleanly. DDS stays on this machine: unless the environment says otherwise,
+``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to ``LOCALHOST`` before the context starts, and the
+domain id is ``ROS_DOMAIN_ID`` or one derived from the process id. With the node's subpackage
+(:mod:`inverse_dynamics.node`), the only part of the package that imports rclpy.
 """
 
 from contextlib import contextmanager
@@ -283,7 +284,7 @@ def start_node(ros: RosContext, parameters: Optional[Mapping[str, Any]] = None,
     :param kwargs: further keyword arguments of the node (``cli_args``, ...).
     :return: the node.
     """
-    from inverse_dynamics.node import InverseDynamicsNode
+    from inverse_dynamics.node.inverse_dynamics_node import InverseDynamicsNode
 
     overrides = [Parameter(name, value=value) for name, value in (parameters or {}).items()]
     if params_file is not None:

@@ -49,7 +49,8 @@ STEPS = range(-5, 6)
 
 def _node_command(namespace):
     script = Path(sys.executable).with_name('inverse_dynamics_node')
-    program = [str(script)] if script.exists() else [sys.executable, '-m', 'inverse_dynamics.node']
+    program = ([str(script)] if script.exists()
+               else [sys.executable, '-m', 'inverse_dynamics.node.inverse_dynamics_node'])
     remaps = []
     for topic in ('joint_states', 'joint_torques', 'effort_commands'):
         remaps += ['-r', f'{topic}:={namespace.rstrip("/")}/{topic}'] if namespace else []

@@ -29,7 +29,7 @@ import argparse
 from pathlib import Path
 import sys
 
-from inverse_dynamics.recording import write_csv
+from inverse_dynamics.offline.csv_files import write_csv
 import numpy as np
 import yaml
 

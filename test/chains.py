@@ -22,7 +22,7 @@ import math
 
 from inverse_dynamics import (
     coriolis_matrix, gravity_vector, mass_and_coriolis, mass_matrix, model_from_parameters)
-from inverse_dynamics.model import flatten_parameters, rpy_to_matrix
+from inverse_dynamics.mathematics.model import flatten_parameters, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 

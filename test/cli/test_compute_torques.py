@@ -140,8 +140,8 @@ def test_a_value_option_without_a_value_says_how_to_write_one():
 
 
 def test_friction_armature_and_payload_of_the_robot_file(tmp_path):
-    import yaml
     from inverse_dynamics import inverse_dynamics, load_model, mass_matrix
+    import yaml
 
     document = yaml.safe_load((CONFIG / 'planar_2r.yaml').read_text())
     parameters = document['/**']['ros__parameters']
@@ -167,7 +167,7 @@ def test_friction_armature_and_payload_of_the_robot_file(tmp_path):
 
 def test_wrench_and_jacobian():
     from inverse_dynamics import inverse_dynamics, load_model
-    from inverse_dynamics.dynamics import tip_jacobian
+    from inverse_dynamics.mathematics.dynamics import tip_jacobian
 
     model = load_model(seed_case.SEED_FILE)
     wrench = '--wrench=1.5,-2,0.5,0.1,0,-0.2'
@@ -273,9 +273,9 @@ def test_symbolic_latex_is_an_align_block():
 
 
 def test_jacobians_at_a_state_and_in_closed_form():
-    import sympy as sp
     from inverse_dynamics import load_model
-    from inverse_dynamics.kinematics import com_jacobians
+    from inverse_dynamics.mathematics.kinematics import com_jacobians
+    import sympy as sp
 
     model = load_model(seed_case.SEED_FILE)
     result = run('--params-file', SEED, POSITION, '--jacobians', '--json')
@@ -325,7 +325,7 @@ def test_symbolic_without_sympy_says_what_to_install():
             "        if name.split('.')[0] == 'sympy':\n"
             "            raise ImportError('sympy is blocked')\n"
             'sys.meta_path.insert(0, Blocked())\n'
-            'from inverse_dynamics.compute_torques import main\n'
+            'from inverse_dynamics.tools.compute_torques import main\n'
             f"sys.exit(main(['--params-file', {planar!r}, '--symbolic']))\n")
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             timeout=120)

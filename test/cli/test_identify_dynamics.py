@@ -21,8 +21,9 @@ import sys
 
 from inverse_dynamics import (
     inverse_dynamics_batch, load_model, model_from_parameters, model_to_parameters)
-from inverse_dynamics.identify_dynamics import main
-from inverse_dynamics.recording import read_recording, write_csv
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.recording import read_recording
+from inverse_dynamics.tools.identify_dynamics import main
 import numpy as np
 import pytest
 from support import CONFIG, console_script, ROOT
@@ -272,7 +273,7 @@ class Blocked(importlib.abc.MetaPathFinder):
         if name.split('.')[0] == {module!r}:
             raise ImportError(f'{{name}} is blocked')
 sys.meta_path.insert(0, Blocked())
-from inverse_dynamics.identify_dynamics import main
+from inverse_dynamics.tools.identify_dynamics import main
 sys.exit(main({arguments!r}))
 """
 

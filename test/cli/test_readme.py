@@ -35,8 +35,9 @@ import sys
 import time
 
 from inverse_dynamics import load_parameters_file
-from inverse_dynamics.model import INERTIA_KEYS, JOINT_KEYS, PAYLOAD_KEYS, TOP_LEVEL_KEYS
-from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.mathematics.model import (
+    INERTIA_KEYS, JOINT_KEYS, PAYLOAD_KEYS, TOP_LEVEL_KEYS)
+from inverse_dynamics.node.options import NODE_OPTIONS
 import pytest
 from support import ROOT
 import yaml
@@ -187,7 +188,7 @@ def test_the_annotated_seed_robot_is_the_shipped_file():
 
 
 def _parameters_shown(text):
-    from inverse_dynamics.model import flatten_parameters
+    from inverse_dynamics.mathematics.model import flatten_parameters
 
     return flatten_parameters(yaml.safe_load(text)['/**']['ros__parameters'])
 
@@ -221,7 +222,7 @@ def test_inertia_keys_have_a_row_in_the_file_format_table():
 
 
 def test_every_drop_reason_is_documented():
-    from inverse_dynamics.joint_step import DROP_REASONS
+    from inverse_dynamics.node.joint_step import DROP_REASONS
 
     for reason in DROP_REASONS:
         assert re.search(rf'^\| `{reason}` \|', README, flags=re.M), reason
@@ -233,7 +234,7 @@ def test_urdf_to_params_ur5_output_is_what_the_readme_shows():
         'cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf'))
     (shown,) = [text for language, text in BLOCKS
                 if language == 'text' and text.startswith('$ urdf_to_params ur5_robot.urdf')]
-    result = subprocess.run([sys.executable, '-m', 'inverse_dynamics.urdf_to_params',
+    result = subprocess.run([sys.executable, '-m', 'inverse_dynamics.tools.urdf_to_params',
                              str(urdf)], capture_output=True, text=True, timeout=TIMEOUT)
     assert result.returncode == 0, result.stderr
     lines = iter(result.stdout.splitlines())

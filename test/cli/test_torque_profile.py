@@ -35,11 +35,13 @@ import sys
 from bags import JOINT_STATE, joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, load_model, mass_matrix)
-from inverse_dynamics.dynamics import friction_vector
-from inverse_dynamics.recording import (
-    complete, derivative, derivative_error_bound, read_recording, ROSBAGS_HINT, write_csv)
-from inverse_dynamics.torque_profile import (
-    LIMIT_COLOUR, main, MATPLOTLIB_HINT, PLOT_DPI, PLOT_LINES, summarize, TERMS)
+from inverse_dynamics.mathematics.dynamics import friction_vector
+from inverse_dynamics.offline.bags import ROSBAGS_HINT
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.profiles import LIMIT_COLOUR, PLOT_DPI, PLOT_LINES, summarize, TERMS
+from inverse_dynamics.offline.recording import (
+    complete, derivative, derivative_error_bound, read_recording)
+from inverse_dynamics.tools.torque_profile import main, MATPLOTLIB_HINT
 import numpy as np
 import pytest
 import seed_case
@@ -476,7 +478,7 @@ def test_plot_shows_every_joint_its_terms_and_limits(tmp_path, robot, capsys):
 
 
 def test_long_plots_keep_every_peak():
-    from inverse_dynamics.torque_profile import _envelope
+    from inverse_dynamics.offline.profiles import _envelope
     rng = np.random.default_rng(3)
     time = np.arange(123_457) * 1e-3
     values = rng.standard_normal(len(time))
@@ -504,7 +506,7 @@ def test_a_failing_plot_write_leaves_nothing(tmp_path):
     code = ('import resource, signal, sys\n'
             'signal.signal(signal.SIGXFSZ, signal.SIG_IGN)\n'
             'resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 14, 1 << 14))\n'
-            'from inverse_dynamics.torque_profile import main\n'
+            'from inverse_dynamics.tools.torque_profile import main\n'
             'sys.exit(main(sys.argv[1:]))\n')
     result = subprocess.run([sys.executable, '-c', code, '--params-file', robot, motion,
                              '--plot', str(tmp_path / 'profile.png')], capture_output=True,
@@ -684,7 +686,7 @@ class Blocked(importlib.abc.MetaPathFinder):
         if name.split('.')[0] in {blocked!r}:
             raise ImportError(f'No module named {{name!r}}')
 sys.meta_path.insert(0, Blocked())
-from inverse_dynamics.torque_profile import main
+from inverse_dynamics.tools.torque_profile import main
 sys.exit(main(sys.argv[1:]))
 """
 

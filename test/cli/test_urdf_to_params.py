@@ -24,10 +24,10 @@ import sys
 
 from inverse_dynamics import (
     inverse_dynamics, load_model, load_parameters_file, model_from_node_parameters)
-from inverse_dynamics.model import flatten_parameters
-from inverse_dynamics.params_file import format_parameter_file
-from inverse_dynamics.urdf import model_from_urdf, parameters_from_urdf
-from inverse_dynamics.urdf_to_params import main
+from inverse_dynamics.mathematics.model import flatten_parameters
+from inverse_dynamics.robot_files.params_file import format_parameter_file
+from inverse_dynamics.robot_files.urdf import model_from_urdf, parameters_from_urdf
+from inverse_dynamics.tools.urdf_to_params import main
 import numpy as np
 import pytest
 from support import console_script, URDF_FIXTURES as FIXTURES

@@ -25,18 +25,10 @@ import math
 
 from chains import assert_close, assert_matrices_match, pinocchio_model, random_chain
 from inverse_dynamics import (
-    ConfigError,
-    gravity_vector,
-    inverse_dynamics,
-    inverse_dynamics_batch,
-    load_model,
-    mass_and_coriolis,
-    mass_matrix,
-    model_from_parameters,
-    model_to_parameters,
-)
-from inverse_dynamics.dynamics import friction_vector
-from inverse_dynamics.model import rpy_to_matrix
+    ConfigError, gravity_vector, inverse_dynamics, inverse_dynamics_batch, load_model,
+    mass_and_coriolis, mass_matrix, model_from_parameters, model_to_parameters)
+from inverse_dynamics.mathematics.dynamics import friction_vector
+from inverse_dynamics.mathematics.model import rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -237,7 +229,7 @@ def test_the_four_terms_sum_to_tau_and_are_each_their_own_reference():
     rng = np.random.default_rng(21)
     model, values, _ = actuated(random_chain(rng, dof=6), rng)
     q, qd, qdd = rng.uniform(-2, 2, (3, 40, 6))
-    from inverse_dynamics.dynamics import inverse_dynamics_terms_batch
+    from inverse_dynamics.mathematics.dynamics import inverse_dynamics_terms_batch
     terms = inverse_dynamics_terms_batch(model, q, qd, qdd)
     total = sum(terms.values())
     assert_close(total, inverse_dynamics_batch(model, q, qd, qdd), rtol=1e-12)

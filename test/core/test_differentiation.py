@@ -16,7 +16,7 @@
 
 import math
 
-from inverse_dynamics.differentiation import Differentiator
+from inverse_dynamics.mathematics.differentiation import Differentiator
 import numpy as np
 import pytest
 from sinusoid import DT, DT_NS
@@ -178,7 +178,7 @@ def test_overflowing_differences_give_inf_without_a_numpy_warning():
 
 
 def test_the_automatic_limit_takes_numpy_s_median():
-    from inverse_dynamics.differentiation import _median
+    from inverse_dynamics.mathematics.differentiation import _median
     rng = np.random.default_rng(8)
     for size in range(1, 33):
         steps = rng.integers(9_000_000, 11_000_000, size).astype(float).tolist()

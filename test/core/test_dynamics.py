@@ -20,18 +20,11 @@ import math
 from chains import (
     assert_close, assert_matrices_match, chain_model, joint, pinocchio_model, random_chain)
 from inverse_dynamics import (
-    coriolis_matrix,
-    gravity_vector,
-    inverse_dynamics,
-    inverse_dynamics_batch,
-    load_model,
-    load_parameters_file,
-    mass_and_coriolis,
-    mass_matrix,
-    model_from_node_parameters,
-    model_from_parameters,
-)
-from inverse_dynamics.dynamics import gather_finite, prepare
+    coriolis_matrix, gravity_vector, inverse_dynamics, inverse_dynamics_batch, load_model,
+    load_parameters_file, mass_and_coriolis, mass_matrix, model_from_node_parameters,
+    model_from_parameters)
+from inverse_dynamics.mathematics.dynamics import prepare
+from inverse_dynamics.mathematics.kernels import gather_finite
 import numpy as np
 import pinocchio as pin
 import pytest

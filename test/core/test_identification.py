@@ -25,14 +25,15 @@ from pathlib import Path
 
 from inverse_dynamics import (
     inverse_dynamics_batch, load_model, model_from_parameters, model_to_parameters)
-from inverse_dynamics.identification import (
-    base_parameters, default_limits, excitation_trajectory, format_combination,
-    fourier_trajectory, free_mask, GROUPS, identify, is_physical, LIMIT_MARGIN, parse_groups,
-    physical_link, pseudo_inertia, regression_data, rms_errors)
-from inverse_dynamics.model import ConfigError
-from inverse_dynamics.regressor import (
+from inverse_dynamics.mathematics.model import ConfigError
+from inverse_dynamics.mathematics.regressor import (
     model_from_parameter_vector, model_to_parameter_vector, parameter_count,
     torque_regressor_batch)
+from inverse_dynamics.offline.excitation import (
+    default_limits, excitation_trajectory, fourier_trajectory, LIMIT_MARGIN)
+from inverse_dynamics.offline.identification import (
+    base_parameters, format_combination, free_mask, GROUPS, identify, is_physical, parse_groups,
+    physical_link, pseudo_inertia, regression_data, rms_errors)
 import numpy as np
 import pytest
 

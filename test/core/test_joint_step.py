@@ -23,15 +23,15 @@ import array
 from types import SimpleNamespace
 
 from inverse_dynamics import inverse_dynamics, load_model
-from inverse_dynamics.differentiation import Differentiator
-from inverse_dynamics.joint_step import DROP_REASONS, ERROR, JointStep, OK, Statistics, WARN
-from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.mathematics.differentiation import Differentiator
+from inverse_dynamics.node.joint_step import DROP_REASONS, ERROR, JointStep, OK, Statistics, WARN
+from inverse_dynamics.node.options import NODE_OPTIONS
 import numpy as np
 import pytest
 from seed_case import Q, QD, SEED_FILE
 from sinusoid import (
-    effort_bound, QD_ERROR_DIFFERENTIATED, QDD_ERROR_DIFFERENTIATED,
-    QDD_ERROR_MEASURED_VELOCITY, stamps, T0_NS, trajectory)
+    effort_bound, QD_ERROR_DIFFERENTIATED, QDD_ERROR_DIFFERENTIATED, QDD_ERROR_MEASURED_VELOCITY,
+    stamps, T0_NS, trajectory)
 
 MODEL = load_model(SEED_FILE)
 JOINTS = MODEL.joint_names
@@ -224,7 +224,7 @@ def test_statistics_count_throttle_and_report():
 
 
 def test_one_warning_throttle_for_all_reasons_counts_what_it_held_back(monkeypatch):
-    import inverse_dynamics.joint_step as joint_step
+    import inverse_dynamics.node.joint_step as joint_step
 
     now = [100.0]
     monkeypatch.setattr(joint_step.time, 'monotonic', lambda: now[0])

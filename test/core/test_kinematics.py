@@ -21,13 +21,9 @@ import sys
 
 from chains import pinocchio_model
 from inverse_dynamics import load_model, mass_matrix, model_from_parameters
-from inverse_dynamics.kinematics import (
-    com_jacobians,
-    forward_kinematics,
-    kinematics_dict,
-    kinematics_text,
-)
-from inverse_dynamics.model import rpy_to_matrix
+from inverse_dynamics.mathematics.kinematics import (
+    com_jacobians, forward_kinematics, kinematics_dict, kinematics_text)
+from inverse_dynamics.mathematics.model import rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -229,7 +225,7 @@ def test_bad_input_raises_a_specific_error(call, message):
 
 
 def test_kinematics_needs_neither_sympy_nor_ros():
-    code = ('import sys, inverse_dynamics.kinematics; '
+    code = ('import sys, inverse_dynamics.mathematics.kinematics; '
             'print(sorted(name for name in ("sympy", "rclpy") if name in sys.modules))')
     output = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True).stdout

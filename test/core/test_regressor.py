@@ -19,18 +19,12 @@ import re
 
 from chains import assert_close, chain_model, joint as chain_joint, pinocchio_model
 from inverse_dynamics import (
-    ConfigError, inverse_dynamics, load_model, model_from_parameters, model_to_parameters,
-    regressor as regressor_module)
-from inverse_dynamics.model import combine_bodies, rpy_to_matrix, with_payload
-from inverse_dynamics.regressor import (
-    link_bodies,
-    model_from_parameter_vector,
-    model_to_parameter_vector,
-    parameter_count,
-    parameter_names,
-    torque_regressor,
-    torque_regressor_batch,
-)
+    ConfigError, inverse_dynamics, load_model, model_from_parameters, model_to_parameters)
+from inverse_dynamics.mathematics import regressor as regressor_module
+from inverse_dynamics.mathematics.model import combine_bodies, rpy_to_matrix, with_payload
+from inverse_dynamics.mathematics.regressor import (
+    link_bodies, model_from_parameter_vector, model_to_parameter_vector, parameter_count,
+    parameter_names, torque_regressor, torque_regressor_batch)
 import numpy as np
 import pinocchio as pin
 import pytest

@@ -20,16 +20,10 @@ import subprocess
 import sys
 
 from inverse_dynamics import (
-    ConfigError,
-    coriolis_matrix,
-    gravity_vector,
-    load_model,
-    mass_matrix,
-    model_from_parameters,
-)
-from inverse_dynamics import symbolic
-from inverse_dynamics.kinematics import com_jacobians, forward_kinematics
-from inverse_dynamics.model import rpy_to_matrix
+    ConfigError, coriolis_matrix, gravity_vector, load_model, mass_matrix, model_from_parameters)
+from inverse_dynamics.mathematics import symbolic
+from inverse_dynamics.mathematics.kinematics import com_jacobians, forward_kinematics
+from inverse_dynamics.mathematics.model import rpy_to_matrix
 import numpy as np
 import pytest
 import seed_case
@@ -494,18 +488,19 @@ def test_missing_sympy_says_what_to_install(monkeypatch):
 
 def test_importing_needs_no_sympy_and_the_core_never_loads_it():
     code = ('import sys; sys.modules["sympy"] = None; '
-            'import inverse_dynamics, inverse_dynamics.kinematics, inverse_dynamics.symbolic; '
+            'import inverse_dynamics, inverse_dynamics.mathematics.kinematics, '
+            'inverse_dynamics.mathematics.symbolic; '
             'from inverse_dynamics import ConfigError; '
             'model = inverse_dynamics.load_model(sys.argv[1])\n'
             'try:\n'
-            '    inverse_dynamics.symbolic.symbolic_dynamics(model)\n'
+            '    inverse_dynamics.mathematics.symbolic.symbolic_dynamics(model)\n'
             'except ConfigError as error:\n'
             '    print(error)\n')
     output = subprocess.run([sys.executable, '-c', code, str(CONFIG / 'planar_2r.yaml')],
                             capture_output=True, text=True, check=True).stdout
     assert 'pip install sympy' in output
-    code = ('import sys, inverse_dynamics, inverse_dynamics.kinematics; '
-            'import inverse_dynamics.symbolic; print("sympy" in sys.modules)')
+    code = ('import sys, inverse_dynamics, inverse_dynamics.mathematics.kinematics; '
+            'import inverse_dynamics.mathematics.symbolic; print("sympy" in sys.modules)')
     output = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             check=True).stdout
     assert output.strip() == 'False'

@@ -19,10 +19,10 @@ import math
 from types import SimpleNamespace
 
 from inverse_dynamics import inverse_dynamics, load_model
-from inverse_dynamics.dynamics import wrench_efforts
-from inverse_dynamics.joint_step import InputWatchdog, TipWrench, TRAJECTORY_DROP_REASONS
-from inverse_dynamics.options import NODE_OPTIONS
-from inverse_dynamics.trajectory_step import TrajectoryStep
+from inverse_dynamics.mathematics.dynamics import wrench_efforts
+from inverse_dynamics.node.joint_step import InputWatchdog, TipWrench, TRAJECTORY_DROP_REASONS
+from inverse_dynamics.node.options import NODE_OPTIONS
+from inverse_dynamics.node.trajectory_step import TrajectoryStep
 import numpy as np
 import pytest
 from seed_case import Q, SEED_FILE

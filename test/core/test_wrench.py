@@ -22,7 +22,7 @@ opposite wrench -w applied to the last joint as an external force (expressed in 
 
 from chains import assert_close, pinocchio_model, random_chain
 from inverse_dynamics import inverse_dynamics
-from inverse_dynamics.dynamics import prepare, tip_jacobian, wrench_efforts
+from inverse_dynamics.mathematics.dynamics import prepare, tip_jacobian, wrench_efforts
 import numpy as np
 import pinocchio as pin
 import pytest

@@ -17,16 +17,9 @@
 import copy
 
 from inverse_dynamics import (
-    ConfigError,
-    inverse_dynamics,
-    load_model,
-    load_parameters_file,
-    model_from_node_parameters,
-    model_from_parameters,
-    model_to_parameters,
-    model_warnings,
-)
-from inverse_dynamics.model import flatten_parameters
+    ConfigError, inverse_dynamics, load_model, load_parameters_file, model_from_node_parameters,
+    model_from_parameters, model_to_parameters, model_warnings)
+from inverse_dynamics.mathematics.model import flatten_parameters
 import numpy as np
 import pytest
 from support import CONFIG

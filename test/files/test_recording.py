@@ -30,14 +30,10 @@ import textwrap
 
 from bags import JOINT_STATE, joint_state as _joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import ConfigError, load_model
-from inverse_dynamics.recording import (
-    complete,
-    derivative,
-    derivative_error_bound,
-    read_recording,
-    write_csv,
-    write_joint_state_bag,
-)
+from inverse_dynamics.offline.bags import write_joint_state_bag
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.recording import (
+    complete, derivative, derivative_error_bound, read_recording)
 import numpy as np
 import pytest
 
@@ -75,14 +71,14 @@ def _shuffled_joint_states(stamps, position, velocity, effort, typestore, grippe
 
 def _bag_reader(monkeypatch, reader):
     """Make read_recording use ``reader``; return the list of the compiled pass's results."""
-    from inverse_dynamics import recording
-    compiled = recording._cdr_joint_states
+    from inverse_dynamics.offline import bags
+    compiled = bags._cdr_joint_states
     results = []
 
     def spy(raws):
         results.append(compiled(raws) if reader == 'compiled' else None)
         return results[-1]
-    monkeypatch.setattr(recording, '_cdr_joint_states', spy)
+    monkeypatch.setattr(bags, '_cdr_joint_states', spy)
     return results
 
 
@@ -314,7 +310,7 @@ def test_csv_read_in_parts_equals_float_of_every_field(tmp_path, monkeypatch, en
     # in any part, CR LF line ends, a last line without its line feed, a column not read and
     # fields left to float() (near midpoints, 30 digits) give the arrays of float() of every
     # field, whatever the number of parts.
-    from inverse_dynamics import recording
+    from inverse_dynamics.offline import csv_files
     rng = np.random.default_rng(23)
     values = rng.standard_normal(4000) * 10.0 ** rng.integers(-30, 30, 4000)
     texts = [repr(value) for value in values.tolist()]
@@ -329,9 +325,9 @@ def test_csv_read_in_parts_equals_float_of_every_field(tmp_path, monkeypatch, en
                       + body).encode())
     expected = np.array([[float(text), float(text), -float(text)] for text in texts])
     monkeypatch.setattr(np, 'loadtxt', None)  # the fast path reads the columns it needs only
-    monkeypatch.setattr(recording, '_PARALLEL_BYTES', 0)
+    monkeypatch.setattr(csv_files, '_PARALLEL_BYTES', 0)
     for cores in (1, 2, 3, 8):
-        monkeypatch.setattr(recording, 'available_cores', lambda cores=cores: cores)
+        monkeypatch.setattr(csv_files, 'available_cores', lambda cores=cores: cores)
         read = read_recording(path, JOINTS)
         assert read.position.tobytes() == expected.tobytes(), cores
         np.testing.assert_array_equal(read.time, np.arange(len(texts)))
@@ -358,14 +354,14 @@ def _repr_rows(time, columns):
 
 
 def test_write_csv_writes_reprs_digits(tmp_path, monkeypatch):
-    from inverse_dynamics import recording
+    from inverse_dynamics.offline import csv_files
     results = []
-    format_rows = recording._format_rows
+    format_rows = csv_files._format_rows
 
     def spy(*args):
         results.append(format_rows(*args))
         return results[-1]
-    monkeypatch.setattr(recording, '_format_rows', spy)
+    monkeypatch.setattr(csv_files, '_format_rows', spy)
     rng = np.random.default_rng(12)
     samples = 3000
     # (Up to 2^50 and 10^15: larger ones are often integers with exact ties at 17 digits, as
@@ -726,8 +722,8 @@ def test_bad_input_is_rejected_with_its_message(tmp_path, monkeypatch, make, mes
     # Large CSV files are mapped rather than read, and parsed in parts; bags that the compiled
     # CDR pass does not take are deserialized by rosbags: the same messages either way.
     if other_paths:
-        from inverse_dynamics import recording
-        monkeypatch.setattr(recording, '_PARALLEL_BYTES', 0)
+        from inverse_dynamics.offline import csv_files
+        monkeypatch.setattr(csv_files, '_PARALLEL_BYTES', 0)
         _bag_reader(monkeypatch, 'deserializer')
     path = make(tmp_path)
     with pytest.raises(ConfigError) as raised:
@@ -787,7 +783,8 @@ FAILING_WRITE = """
 import os, resource, signal, sys
 import numpy as np
 from inverse_dynamics import ConfigError
-from inverse_dynamics.recording import write_csv, write_joint_state_bag
+from inverse_dynamics.offline.bags import write_joint_state_bag
+from inverse_dynamics.offline.csv_files import write_csv
 # Writes beyond 64 KiB fail with EFBIG, as on a full disk, partway through the file.
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 16, 1 << 16))
@@ -866,7 +863,8 @@ import sys
 sys.modules['rosbags'] = None  # as if it were not installed: importing it raises ImportError
 import numpy as np
 from inverse_dynamics import ConfigError
-from inverse_dynamics.recording import read_recording, write_joint_state_bag
+from inverse_dynamics.offline.bags import write_joint_state_bag
+from inverse_dynamics.offline.recording import read_recording
 directory, bag = sys.argv[1], sys.argv[2]
 path = directory + '/r.csv'
 with open(path, 'w') as stream:
@@ -894,7 +892,7 @@ def test_without_rosbags_csv_works_and_bags_say_what_to_install(tmp_path):
 
 
 def test_importing_the_module_loads_neither_rosbags_nor_ros():
-    code = ('import sys, inverse_dynamics.recording; '
+    code = ('import sys, inverse_dynamics.offline.recording; '
             'print(sorted(name for name in ("rosbags", "rclpy") if name in sys.modules))')
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             timeout=60)

@@ -26,10 +26,10 @@ import math
 from pathlib import Path
 import re
 
-from inverse_dynamics.dynamics import (
+from inverse_dynamics.mathematics.dynamics import (
     coriolis_matrix, friction_vector, gravity_vector, inverse_dynamics, mass_matrix)
-from inverse_dynamics.model import ConfigError, rpy_to_matrix
-from inverse_dynamics.urdf import (
+from inverse_dynamics.mathematics.model import ConfigError, rpy_to_matrix
+from inverse_dynamics.robot_files.urdf import (
     convert_urdf, matrix_to_rpy, model_from_urdf, parameters_from_urdf)
 import numpy as np
 import pinocchio as pin
@@ -511,7 +511,7 @@ def test_the_shipped_planar_urdf_is_the_shipped_planar_robot():
 
 
 def test_friction_armature_and_link_frames_come_from_the_urdf():
-    from inverse_dynamics.model import make_payload, with_payload
+    from inverse_dynamics.mathematics.model import make_payload, with_payload
 
     xml = fixture('drives.urdf')
     model, notes = convert_urdf(xml, source='drives.urdf')

@@ -15,16 +15,10 @@
 """The node in-process over real DDS: efforts against the core, bad input, parameters, modes."""
 
 from inverse_dynamics import (
-    ConfigError,
-    gravity_vector,
-    inverse_dynamics,
-    mass_and_coriolis,
-    model_from_node_parameters,
-    model_to_parameters,
-)
+    ConfigError, gravity_vector, inverse_dynamics, mass_and_coriolis, model_from_node_parameters,
+    model_to_parameters)
 from inverse_dynamics.testing import TIMEOUT, unique_namespace, wait_for
-from node_support import (
-    assert_answer, joint_state, JOINTS, SEED, SEED_MODEL, seed_parameters)
+from node_support import assert_answer, joint_state, JOINTS, SEED, SEED_MODEL, seed_parameters
 import numpy as np
 import pytest
 from seed_case import C_QD_PLUS_G as SEED_C_QD_PLUS_G, CONFIG, Q, QD
@@ -360,7 +354,7 @@ START_ERRORS = {
 
 @pytest.mark.parametrize('case', START_ERRORS)
 def test_invalid_start_configuration_raises_config_error(ros, case):
-    from inverse_dynamics.node import InverseDynamicsNode
+    from inverse_dynamics.node.inverse_dynamics_node import InverseDynamicsNode
     from rclpy.parameter import Parameter
 
     changes, message = START_ERRORS[case]

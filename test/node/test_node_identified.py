@@ -20,7 +20,8 @@ import subprocess
 from inverse_dynamics import (
     inverse_dynamics, inverse_dynamics_batch, load_model, model_from_parameters,
     model_to_parameters)
-from inverse_dynamics.recording import read_recording, write_csv
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.recording import read_recording
 from inverse_dynamics.testing import Probe
 from node_support import joint_state, START_TIMEOUT
 import numpy as np

@@ -17,7 +17,7 @@
 import math
 
 from inverse_dynamics import inverse_dynamics, model_from_node_parameters
-from inverse_dynamics.model import make_payload, rpy_to_matrix, with_payload
+from inverse_dynamics.mathematics.model import make_payload, rpy_to_matrix, with_payload
 from inverse_dynamics.testing import wait_for
 from node_support import assert_answer, joint_state, seed_parameters
 import numpy as np
@@ -97,7 +97,7 @@ BAD_PAYLOADS = {
 
 @pytest.mark.parametrize('case', BAD_PAYLOADS)
 def test_an_invalid_payload_is_refused_by_either_path_and_the_old_one_stays(make_node, case):
-    from inverse_dynamics.configuration import payload_parameters
+    from inverse_dynamics.node.configuration import payload_parameters
     from rclpy.parameter import Parameter
 
     message, reason = BAD_PAYLOADS[case]

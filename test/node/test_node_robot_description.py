@@ -15,8 +15,8 @@
 """model_source robot_description: the model comes from a URDF on the robot_description topic."""
 
 from inverse_dynamics import inverse_dynamics, model_to_parameters
+from inverse_dynamics.robot_files.urdf import model_from_urdf
 from inverse_dynamics.testing import wait_for
-from inverse_dynamics.urdf import model_from_urdf
 import numpy as np
 import pytest
 
@@ -210,7 +210,7 @@ def test_bad_gravity_is_rejected(make_node, gravity):
 def test_the_nodes_topics_are_those_its_help_lists(make_node):
     # inverse_dynamics_node --help lists options.TOPICS without importing ROS: they must be the
     # node's own endpoints (here with every optional one, robot_description included).
-    from inverse_dynamics.options import TOPICS
+    from inverse_dynamics.node.options import TOPICS
 
     node, _ = make_node(PARAMETERS)
     namespace = node.get_namespace().rstrip('/')

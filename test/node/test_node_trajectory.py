@@ -24,10 +24,10 @@ import signal
 import time
 
 from inverse_dynamics import inverse_dynamics, model_from_node_parameters
-from inverse_dynamics.dynamics import friction_vector, wrench_efforts
+from inverse_dynamics.mathematics.dynamics import friction_vector, wrench_efforts
 from inverse_dynamics.testing import Probe, wait_for
-from node_support import assert_answer, joint_state, JOINTS, SEED_MODEL, seed_parameters
-from node_support import START_TIMEOUT
+from node_support import (
+    assert_answer, joint_state, JOINTS, SEED_MODEL, seed_parameters, START_TIMEOUT)
 import numpy as np
 import pytest
 from seed_case import Q, QD

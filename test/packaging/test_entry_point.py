@@ -17,13 +17,13 @@
 import subprocess
 import sys
 
-from inverse_dynamics.options import NODE_OPTIONS, TOPICS
+from inverse_dynamics.node.options import NODE_OPTIONS, TOPICS
 import pytest
 from test_imports import BLOCKED
 
 
 def test_the_node_without_ros_says_what_to_install():
-    code = BLOCKED + 'from inverse_dynamics.cli import node_main\nsys.exit(node_main([]))\n'
+    code = BLOCKED + 'from inverse_dynamics.tools.cli import node_main\nsys.exit(node_main([]))\n'
     result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                             timeout=120)
     assert result.returncode == 1
@@ -37,7 +37,7 @@ def test_the_node_without_ros_says_what_to_install():
 
 
 def _node_main(*arguments):
-    code = (BLOCKED + 'from inverse_dynamics.cli import node_main\n'
+    code = (BLOCKED + 'from inverse_dynamics.tools.cli import node_main\n'
             f'sys.exit(node_main(["inverse_dynamics_node", *{list(arguments)!r}]))\n')
     return subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           timeout=120)

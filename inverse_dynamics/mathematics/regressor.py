@@ -23,8 +23,8 @@ I = I_c + m (|c|^2 E - c c^T) inertia about the joint-frame origin [kg m^2] (par
 theorem; I_c about the CoM as in the model, E the 3x3 identity). Joint i's drive: armature J_i
 [kg m^2 | kg], viscous friction F_v,i [N m s/rad | N s/m], Coulomb friction F_c,i [N m | N]
 smoothed by tanh(qd_i / s_i), s_i the joint's smoothing velocity [rad/s | m/s]: the friction
-model of :mod:`inverse_dynamics.model`, so that Y pi is exactly what
-:func:`inverse_dynamics.dynamics.inverse_dynamics` returns.
+model of :mod:`inverse_dynamics.mathematics.model`, so that Y pi is exactly what
+:func:`inverse_dynamics.mathematics.dynamics.inverse_dynamics` returns.
 
 Parameter vector (Pinocchio's ``Inertia.toDynamicParameters`` for each link, then the
 drives), joints numbered 0 .. N - 1 in model order::
@@ -57,9 +57,9 @@ linear velocity of O_j, per unit qd_i); it is zero for j < i. In closed form::
 The motions start as (z_i, 0) for a revolute and (0, z_i) for a prismatic joint (z_i the unit
 axis) and go from frame k - 1 to frame k as u <- R_k^T u, t <- R_k^T (t + u x p_k) (R_k, p_k
 the rotation and origin of frame k in frame k - 1, from the dynamics' own ``_frames``). One
-forward pass computes w_j, dw_j, a_j (as in :mod:`inverse_dynamics.dynamics`) and the blocks;
-there is no backward pass. Cost O(N^2) per sample. The drive columns of row i are qdd_i, qd_i
-and tanh(qd_i / s_i).
+forward pass computes w_j, dw_j, a_j (as in :mod:`inverse_dynamics.mathematics.dynamics`) and the
+blocks; there is no backward pass. Cost O(N^2) per sample. The drive columns of row i are qdd_i,
+qd_i and tanh(qd_i / s_i).
 
 The kernels are compiled by numba (cached on disk after the first run); the public functions
 check the array shapes, because the kernels trust them.
@@ -69,10 +69,9 @@ import math
 from typing import Tuple
 import weakref
 
-from inverse_dynamics.dynamics import (
-    _cross, _frames, _rotate_back, _samples, _vector, inverse_dynamics, prepare,
-    register_kernels)
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.dynamics import _samples, _vector, inverse_dynamics, prepare
+from inverse_dynamics.mathematics.kernels import _cross, _frames, _rotate_back, register_kernels
+from inverse_dynamics.mathematics.model import (
     combine_bodies, ConfigError, make_joint, make_model, model_from_parameters, RobotModel)
 from numba import njit
 import numpy as np
@@ -381,7 +380,7 @@ def model_from_parameter_vector(model: RobotModel, pi) -> RobotModel:
     Joint i gets the armature, viscous and Coulomb friction of ``pi``. The kinematics, gravity,
     effort limits and smoothing velocities are those of ``model``; there is no payload (a
     payload of ``model`` is part of its link's parameters). The new model is validated by
-    :func:`inverse_dynamics.model.model_from_parameters`, like any other.
+    :func:`inverse_dynamics.mathematics.model.model_from_parameters`, like any other.
 
     :param model: the robot whose kinematics, gravity, effort limits and smoothing velocities
         to keep.

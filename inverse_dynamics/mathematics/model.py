@@ -33,9 +33,9 @@ Conventions (URDF, REP 103, SI units: m, rad, kg, kg m^2, m/s^2, N, N m):
 A model is built from its parameters (:func:`model_from_parameters`): ``joints``, ``gravity``
 and one map per joint, nested as in a robot file's ``ros__parameters`` or flat with dotted
 names (``joint2.inertia.izz``) as a ROS 2 node sees them. The model knows nothing of parameter
-files or node options (:mod:`inverse_dynamics.params_file` does). Every check of a value and
-its message live here, in the ``check_*`` functions, which the URDF import, the node and the
-command-line tools use too.
+files or node options (:mod:`inverse_dynamics.robot_files.params_file` does). Every check of a
+value and its message live here, in the ``check_*`` functions, which the URDF import, the node and
+the command-line tools use too.
 """
 
 from dataclasses import dataclass, field, replace
@@ -162,7 +162,8 @@ def check_vector(value, where: str, length: int = 3) -> np.ndarray:
     Return ``value`` as a float64 array of ``length`` finite numbers, or raise ConfigError.
 
     :param value: a list, tuple or 1-D array (integers are fine; a parameter file's arrays
-        must not mix them with floats, which :mod:`inverse_dynamics.params_file` checks).
+        must not mix them with floats, which :mod:`inverse_dynamics.robot_files.params_file`
+        checks).
     :param where: ``'<source>: <parameter>'`` for the message.
     :param length: the required number of elements.
     :return: a new array.
@@ -558,7 +559,7 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
         ``inertia: {izz: ...}``, ...), nested as in a robot file or flat with dotted names
         (``joint2.inertia.izz``); the output of :func:`model_to_parameters` in either form.
         Every key must be a model parameter: node options are not (see
-        :func:`inverse_dynamics.params_file.model_parameters`).
+        :func:`inverse_dynamics.robot_files.params_file.model_parameters`).
     :param source: what to call the parameters in error messages (usually a file name).
     :return: a :class:`RobotModel`.
     :raises ConfigError: naming the source and the parameter, with expected and actual value.
@@ -629,7 +630,8 @@ def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
 
     :param model: the model.
     :return: nested dictionaries of plain Python values (the ``ros__parameters`` content),
-        ready for ``yaml.safe_dump`` or :func:`inverse_dynamics.params_file.format_parameter_file`.
+        ready for ``yaml.safe_dump`` or
+        :func:`inverse_dynamics.robot_files.params_file.format_parameter_file`.
     """
     tree = {'joints': list(model.joint_names), 'gravity': model.gravity.tolist()}
     for joint in model.joints:

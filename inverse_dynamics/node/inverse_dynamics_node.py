@@ -15,15 +15,15 @@
 """
 The inverse_dynamics ROS 2 node: joint states and planned trajectories in, joint efforts out.
 
-Wiring only. ROS parameters -> :func:`inverse_dynamics.configuration.configure` (validated as a
-whole) -> a :class:`~inverse_dynamics.joint_step.JointStep` that computes tau = M(q) qdd +
+Wiring only. ROS parameters -> :func:`inverse_dynamics.node.configuration.configure` (validated as
+a whole) -> a :class:`~inverse_dynamics.node.joint_step.JointStep` that computes tau = M(q) qdd +
 C(q, qd) qd + g(q) + tau_f (+ J^T w of a commanded tip wrench) for every accepted
 ``joint_states`` message into the reused output messages ``joint_torques``
 (sensor_msgs/JointState, the input's header) and ``effort_commands``
 (std_msgs/Float64MultiArray, model joint order), and a
-:class:`~inverse_dynamics.trajectory_step.TrajectoryStep` that fills the efforts of every
+:class:`~inverse_dynamics.node.trajectory_step.TrajectoryStep` that fills the efforts of every
 ``joint_trajectory`` and republishes it on ``joint_trajectory_with_effort``. Counters,
-warnings and ``/diagnostics`` values come from :class:`~inverse_dynamics.joint_step.
+warnings and ``/diagnostics`` values come from :class:`~inverse_dynamics.node.joint_step.
 Statistics`. Units: rad, m, s, N m, N.
 
 With :mod:`inverse_dynamics.testing`, the only module of the package that imports rclpy and
@@ -39,24 +39,21 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, WrenchStamped
-from inverse_dynamics.configuration import (
+from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.model import ConfigError, RobotModel
+from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
     payload_parameters, plain, startup_values)
-from inverse_dynamics.dynamics import compile_kernels, COMPILING_MESSAGE, kernels_cached
-from inverse_dynamics.joint_step import (
+from inverse_dynamics.node.joint_step import (
     InputWatchdog, JointStep, next_differentiator, Statistics, TipWrench)
-from inverse_dynamics.model import ConfigError, RobotModel
-from inverse_dynamics.options import NODE_OPTIONS
-from inverse_dynamics.params_file import (
+from inverse_dynamics.node.options import NODE_OPTIONS
+from inverse_dynamics.node.trajectory_step import TrajectoryStep
+from inverse_dynamics.robot_files.params_file import (
     NODE_NAME, parameter_file_arguments, read_parameters_file)
-from inverse_dynamics.trajectory_step import TrajectoryStep
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.exceptions import (
-    InvalidParameterException,
-    InvalidParameterTypeException,
-    InvalidParameterValueException,
-)
+    InvalidParameterException, InvalidParameterTypeException, InvalidParameterValueException)
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation

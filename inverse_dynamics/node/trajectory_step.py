@@ -27,9 +27,9 @@ ros2_control's ``joint_trajectory_controller`` takes. Units: rad, m, s, N m, N.
 import array
 from typing import Any, Dict, Mapping
 
-from inverse_dynamics.dynamics import prepare
-from inverse_dynamics.joint_step import remember_index
-from inverse_dynamics.model import RobotModel
+from inverse_dynamics.mathematics.dynamics import prepare
+from inverse_dynamics.mathematics.model import RobotModel
+from inverse_dynamics.node.joint_step import remember_index
 import numpy as np
 
 _FIELDS = ('positions', 'velocities', 'accelerations')
@@ -82,7 +82,7 @@ class TrajectoryStep:
 
         :param message: a ``trajectory_msgs/JointTrajectory`` (or an object with its fields).
         :return: None if accepted, else ``(reason, detail)`` with a reason of
-            :data:`~inverse_dynamics.joint_step.TRAJECTORY_DROP_REASONS`.
+            :data:`~inverse_dynamics.node.joint_step.TRAJECTORY_DROP_REASONS`.
         """
         names = tuple(message.joint_names)
         index = self._index_cache.get(names)

@@ -16,16 +16,17 @@
 The node's own parameters (modes and switches), declared here so that ROS-free code knows them.
 
 The robot model parameters (``joints``, ``gravity``, one map per joint) live in
-:mod:`inverse_dynamics.model`; this module lists the node's behaviour parameters, which may share
+:mod:`inverse_dynamics.mathematics.model`; this module lists the node's behaviour parameters, which
+    may share
 the same parameter file. The node declares exactly these, with these types, defaults and
-descriptions, and :mod:`inverse_dynamics.params_file` tells them apart from the model's, so
-that the node and the tools read one file the same way.
+descriptions, and :mod:`inverse_dynamics.robot_files.params_file` tells them apart from the
+model's, so that the node and the tools read one file the same way.
 """
 
 from dataclasses import dataclass
 from typing import Any, Optional, Tuple
 
-from inverse_dynamics.model import check_number
+from inverse_dynamics.mathematics.model import check_number
 
 
 @dataclass(frozen=True)

@@ -19,8 +19,9 @@ Usage::
 
     urdf_to_params robot.urdf [--base LINK] [--tip LINK] [--output FILE] [--gravity x,y,z]
 
-The file it writes is what ``--params-file`` and :func:`inverse_dynamics.params_file.load_model`
-read: numbers at full precision, every array element a float (rcl's parameter parser wants
+The file it writes is what ``--params-file`` and
+:func:`inverse_dynamics.robot_files.params_file.load_model` read: numbers at full precision, every
+    array element a float (rcl's parameter parser wants
 homogeneous arrays), and a header comment naming the URDF and what the conversion did. Never
 imports ROS.
 """
@@ -29,11 +30,12 @@ import argparse
 import os
 import sys
 
-from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.model import (
     check_gravity, ConfigError, DEFAULT_GRAVITY, model_to_parameters, model_warnings)
-from inverse_dynamics.params_file import float_text, format_parameter_file, write_text_file
-from inverse_dynamics.urdf import convert_urdf
+from inverse_dynamics.robot_files.params_file import (
+    float_text, format_parameter_file, write_text_file)
+from inverse_dynamics.robot_files.urdf import convert_urdf
+from inverse_dynamics.tools.cli import ArgumentParser, fail, join_negative_values
 
 PROGRAM = 'urdf_to_params'
 

@@ -24,7 +24,7 @@ rad and m for positions.
 import math
 from typing import Optional
 
-from inverse_dynamics.dynamics import register_kernels
+from inverse_dynamics.mathematics.kernels import register_kernels
 from numba import njit
 import numpy as np
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import math
 from typing import Tuple
 
-from inverse_dynamics.model import RobotModel, rpy_to_matrix
+from inverse_dynamics.mathematics.model import RobotModel, rpy_to_matrix
 import numpy as np
 
 

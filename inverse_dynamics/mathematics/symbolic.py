@@ -25,7 +25,8 @@ centre of mass, in joint i's frame) [kg m^2]; g0 the gravity vector [m/s^2].
 
 Method (Spong, Hutchinson, Vidyasagar 2006, sec. 7.4-7.5; the seed document follows it):
 
-- p_i and R_i by forward kinematics (as in :mod:`inverse_dynamics.kinematics`), Jv_i = dp_i/dq,
+- p_i and R_i by forward kinematics (as in :mod:`inverse_dynamics.mathematics.kinematics`), Jv_i =
+dp_i/dq,
   column j of Jw_i the axis z_j of a revolute joint j <= i, else zero;
 - M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i, evaluated with both Jacobians in link
   i's own frame (R_i^T Jv_i, R_i^T Jw_i): the sum is the same, and there column j depends on
@@ -75,7 +76,7 @@ import time
 from types import MappingProxyType
 from typing import Callable, List, Mapping, Optional, Tuple
 
-from inverse_dynamics.model import ConfigError, RobotModel, rpy_to_matrix
+from inverse_dynamics.mathematics.model import ConfigError, RobotModel, rpy_to_matrix
 
 # Above this many joints the derivation warns that it may take long: the terms of a generic
 # chain multiply by about six per joint.

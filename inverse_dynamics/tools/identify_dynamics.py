@@ -24,10 +24,10 @@ Usage::
 
 INPUT is a CSV file (``time``, ``position.<joint>``, optional ``velocity.<joint>`` and
 ``acceleration.<joint>``, and ``effort.<joint>``) or a ROS 2 bag of ``sensor_msgs/JointState``
-with efforts (:func:`inverse_dynamics.recording.read_recording`); missing rates are derived by
-a zero-phase Savitzky-Golay fit. The report (base parameters, the fit, RMS errors before and
-after) goes to stdout; the method is :mod:`inverse_dynamics.identification`'s. Never imports
-ROS; scipy (and matplotlib for ``--plot``) are imported when needed.
+with efforts (:func:`inverse_dynamics.offline.recording.read_recording`); missing rates are derived
+by a zero-phase Savitzky-Golay fit. The report (base parameters, the fit, RMS errors before and
+after) goes to stdout; the method is :mod:`inverse_dynamics.offline.identification`'s. Never
+imports ROS; scipy (and matplotlib for ``--plot``) are imported when needed.
 """
 
 import argparse
@@ -36,14 +36,16 @@ import os
 import sys
 from xml.etree import ElementTree
 
-from inverse_dynamics import dynamics
-from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
-from inverse_dynamics.identification import (
-    default_limits, excitation_trajectory, format_combination, GROUPS, identify, MIN_SAMPLES,
-    parse_groups, regression_data, rms_errors)
-from inverse_dynamics.model import ConfigError, model_to_parameters, RobotModel
-from inverse_dynamics.params_file import format_parameter_file, load_model, write_text_file
-from inverse_dynamics.recording import complete, read_recording, write_csv
+from inverse_dynamics.mathematics import dynamics, kernels
+from inverse_dynamics.mathematics.model import ConfigError, model_to_parameters, RobotModel
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
+from inverse_dynamics.offline.identification import (
+    format_combination, GROUPS, identify, MIN_SAMPLES, parse_groups, regression_data, rms_errors)
+from inverse_dynamics.offline.recording import complete, read_recording
+from inverse_dynamics.robot_files.params_file import (
+    format_parameter_file, load_model, write_text_file)
+from inverse_dynamics.tools.cli import ArgumentParser, fail, join_negative_values
 import numpy as np
 
 PROGRAM = 'identify_dynamics'
@@ -122,9 +124,9 @@ def main(argv=None) -> int:
 
 def _compile():
     # The kernels of every module imported: dynamics, regressor, recording.
-    if not dynamics.kernels_cached():
-        print(f'{PROGRAM}: {dynamics.COMPILING_MESSAGE}', file=sys.stderr, flush=True)
-        dynamics.compile_kernels()
+    if not kernels.kernels_cached():
+        print(f'{PROGRAM}: {kernels.COMPILING_MESSAGE}', file=sys.stderr, flush=True)
+        kernels.compile_kernels()
 
 
 # --- Identification -----------------------------------------------------------------------

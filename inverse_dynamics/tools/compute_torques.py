@@ -24,7 +24,7 @@ Usage::
 
 Values are comma-separated, in model joint order, in rad and m (``--degrees``: revolute joints
 in degrees); omitted velocities and accelerations are zero. ``--symbolic`` derives M(q),
-C(q, qd) and g(q) in closed form instead (:mod:`inverse_dynamics.symbolic`, sympy);
+C(q, qd) and g(q) in closed form instead (:mod:`inverse_dynamics.mathematics.symbolic`, sympy);
 ``--jacobians`` adds each link's centre-of-mass Jacobians. Never imports ROS.
 """
 
@@ -33,14 +33,15 @@ import json
 import math
 import sys
 
-from inverse_dynamics import symbolic
-from inverse_dynamics.cli import ArgumentParser, fail, join_negative_values
-from inverse_dynamics.dynamics import (
-    compile_kernels, COMPILING_MESSAGE, friction_vector, gravity_vector, inverse_dynamics,
-    kernels_cached, mass_and_coriolis, TIP_FRAMES, tip_jacobian, wrench_efforts)
-from inverse_dynamics.kinematics import kinematics_dict, kinematics_text
-from inverse_dynamics.model import ConfigError, model_warnings
-from inverse_dynamics.params_file import load_model
+from inverse_dynamics.mathematics import symbolic
+from inverse_dynamics.mathematics.dynamics import (
+    friction_vector, gravity_vector, inverse_dynamics, mass_and_coriolis, TIP_FRAMES, tip_jacobian,
+    wrench_efforts)
+from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.kinematics import kinematics_dict, kinematics_text
+from inverse_dynamics.mathematics.model import ConfigError, model_warnings
+from inverse_dynamics.robot_files.params_file import load_model
+from inverse_dynamics.tools.cli import ArgumentParser, fail, join_negative_values
 import numpy as np
 
 PROGRAM = 'compute_torques'

@@ -12,6 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
+
 """
 Command-line tool: the joint efforts along a recorded or planned motion, for sizing and CI.
 
@@ -21,8 +22,9 @@ Usage::
         --plot efforts.png --check-limits
 
 The input is a CSV file or a ROS 2 bag of ``sensor_msgs/JointState`` (read by
-:func:`~inverse_dynamics.recording.read_recording`). Missing velocities and accelerations are
-derived by :func:`~inverse_dynamics.recording.complete` (zero-phase Savitzky-Golay). Every
+:func:`~inverse_dynamics.offline.recording.read_recording`). Missing velocities and accelerations
+    are
+derived by :func:`~inverse_dynamics.offline.recording.complete` (zero-phase Savitzky-Golay). Every
 sample's effort tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f [N m | N] comes from one compiled
 batch, the same RNEA as the node's, and is not saturated to the effort limits: the summary
 compares its peak with them instead. The table per joint: peak |tau| and its time, the RMS of
@@ -37,141 +39,30 @@ rosbags and matplotlib are imported only to read or write a bag and to plot.
 """
 
 import argparse
-from dataclasses import dataclass
 import os
 import sys
 from typing import Optional
-import uuid
 
-from inverse_dynamics.cli import ArgumentParser, fail
-from inverse_dynamics.dynamics import (
-    compile_kernels, COMPILING_MESSAGE, inverse_dynamics_terms_batch, kernels_cached, prepare,
-    register_kernels)
-from inverse_dynamics.model import ConfigError, model_warnings
-from inverse_dynamics.params_file import load_model
-from inverse_dynamics.recording import (
-    available_cores, complete, map_in_threads, read_recording, ROSBAGS_HINT, write_csv,
-    write_joint_state_bag)
-from numba import njit
+from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.model import ConfigError, model_warnings
+from inverse_dynamics.offline.bags import ROSBAGS_HINT, write_joint_state_bag
+from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.profiles import (
+    _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_terms,
+    describe_time, Exceedance, exceedances, plot_profile, ProfileSummary, summarize, TERMS)
+from inverse_dynamics.offline.recording import complete, read_recording
+from inverse_dynamics.robot_files.params_file import load_model
+from inverse_dynamics.tools.cli import ArgumentParser, fail
 import numpy as np
+
 
 PROGRAM = 'torque_profile'
 EXIT_LIMIT_EXCEEDED = 3
 OUTPUT_TOPIC = '/joint_torques'
-TERMS = ('inertial', 'coriolis', 'gravity', 'friction')
 MATPLOTLIB_HINT = ('plotting needs the Python package matplotlib: pip install matplotlib (or '
                    'run make in the inverse_dynamics repository)')
 PROGRESS_SAMPLES = 20_000  # longer inputs show a progress bar (on a terminal)
-_BLOCK = 1 << 16  # samples per compiled call: progress updates, and writable copies stay small
 _STAMP_LIMIT_NS = 2 ** 31 * 1_000_000_000  # builtin_interfaces/Time.sec is an int32
-# Plot: what each line is, and its colour (also read back by the tests).
-PLOT_LINES = (
-    ('effort', r'effort $\tau$', '#000000'),
-    ('inertial', r'$M(q)\,\ddot q$', '#1f77b4'),
-    ('coriolis', r'$C(q, \dot q)\,\dot q$', '#2ca02c'),
-    ('gravity', r'$g(q)$', '#9467bd'),
-    ('friction', r'$\tau_f(\dot q)$', '#ff7f0e'),
-)
-LIMIT_COLOUR = '#d62728'
-PLOT_DPI = 80
-_PLOT_WIDTH = 10.0  # [in]
-_PANEL_HEIGHT = 1.7  # [in]
-_PLOT_POINTS = 2000  # min/max pairs per line: about two per pixel column, peaks kept
-_LIMIT_IN_VIEW = 2.0  # a limit beyond this multiple of the peak is written, not drawn
-_EFFORT_WIDTH = 2.6  # [pt]
-_TERM_WIDTH = 1.1  # [pt]
-_LIMIT_WIDTH = 1.8  # [pt]: two pixels at PLOT_DPI, so that its colour shows unblended
-
-
-@dataclass(frozen=True, eq=False)
-class ProfileSummary:
-    """
-    What the summary table shows, per joint (arrays of shape (dof,), model joint order).
-
-    ``peak`` max |tau| [N m | N] and ``peak_time`` its (first) time [s]; ``rms`` sqrt(integral
-    tau^2 dt / T) [N m | N] by the trapezoidal rule over the recording's span T; ``peak_speed``
-    max |qd| [rad/s | m/s]; ``peak_power`` max |tau qd| [W]; ``limit`` the effort limit
-    [N m | N] (inf: none); ``share`` peak / limit (nan where there is no limit).
-    """
-
-    peak: np.ndarray
-    peak_time: np.ndarray
-    rms: np.ndarray
-    peak_speed: np.ndarray
-    peak_power: np.ndarray
-    limit: np.ndarray
-    share: np.ndarray
-
-
-@njit(cache=True, nogil=True)
-def _summary_pass(time, effort, velocity, peak, peak_row, integral, peak_speed, peak_power):
-    """Accumulate the summary in one pass: no temporaries the size of the input."""
-    samples, dof = effort.shape
-    for k in range(samples):
-        # The trapezoidal rule as weights per sample: half the span of its two neighbours.
-        weight = 0.5 * (time[min(k + 1, samples - 1)] - time[max(k - 1, 0)])
-        for j in range(dof):
-            tau = effort[k, j]
-            size = abs(tau)
-            if size > peak[j]:
-                peak[j] = size
-                peak_row[j] = k
-            integral[j] += weight * tau * tau
-            peak_speed[j] = max(peak_speed[j], abs(velocity[k, j]))
-            peak_power[j] = max(peak_power[j], abs(tau * velocity[k, j]))
-
-
-def summarize(time, effort, velocity, limits) -> ProfileSummary:
-    """
-    Return the summary of a profile.
-
-    :param time: sample times [s], shape (samples,), strictly increasing, at least 2.
-    :param effort: tau [N m | N], shape (samples, dof), finite.
-    :param velocity: qd [rad/s | m/s], shape (samples, dof), finite.
-    :param limits: effort limits [N m | N], shape (dof,); inf where there is none.
-    :return: a :class:`ProfileSummary`.
-    """
-    time = np.ascontiguousarray(time, dtype=np.float64)
-    effort = np.ascontiguousarray(effort, dtype=np.float64)
-    velocity = np.ascontiguousarray(velocity, dtype=np.float64)
-    limits = np.asarray(limits, dtype=np.float64)
-    dof = effort.shape[1]
-    peak, integral, peak_speed, peak_power = (np.zeros(dof) for _ in range(4))
-    peak_row = np.zeros(dof, dtype=np.int64)
-    _summary_pass(time, effort, velocity, peak, peak_row, integral, peak_speed, peak_power)
-    with np.errstate(invalid='ignore'):
-        share = np.where(np.isfinite(limits), peak / limits, np.nan)
-    return ProfileSummary(peak=peak, peak_time=time[peak_row],
-                          rms=np.sqrt(integral / (time[-1] - time[0])), peak_speed=peak_speed,
-                          peak_power=peak_power, limit=limits, share=share)
-
-
-@dataclass(frozen=True)
-class Exceedance:
-    """Where one joint's |tau| exceeds its effort limit: ``first`` and ``peak`` are rows."""
-
-    joint: int
-    first: int
-    samples: int
-    peak: int
-
-
-def exceedances(effort, limits):
-    """
-    Return where |tau| > effort_limit, per joint that exceeds its limit.
-
-    :param effort: tau [N m | N], shape (samples, dof).
-    :param limits: effort limits [N m | N], shape (dof,); inf where there is none.
-    :return: a list of :class:`Exceedance`, in model joint order.
-    """
-    magnitude = np.abs(effort)
-    over = magnitude > limits
-    found = []
-    for joint in np.flatnonzero(over.any(axis=0)).tolist():
-        found.append(Exceedance(joint=joint, first=int(np.argmax(over[:, joint])),
-                                samples=int(over[:, joint].sum()),
-                                peak=int(np.argmax(magnitude[:, joint]))))
-    return found
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -267,96 +158,6 @@ class Progress:
             self.drawn = 0
 
 
-def _blocks(samples: int):
-    for first in range(0, samples, _BLOCK):
-        yield slice(first, min(first + _BLOCK, samples))
-
-
-def _writable(values, rows) -> np.ndarray:
-    # numba compiles read-only arrays (the recording's) as a type of their own, which
-    # compile_kernels() does not prepare: a copy keeps to the compiled, cached code.
-    return np.array(values[rows])
-
-
-def compute_efforts(model, recording, progress=None) -> np.ndarray:
-    """
-    Return tau of every sample: compiled batches over the recording's rates, one per core.
-
-    :param model: the robot.
-    :param recording: a recording with velocity and acceleration (see ``complete``).
-    :param progress: a :class:`Progress` to advance (step ``efforts``), or None.
-    :return: tau [N m | N], shape (samples, dof).
-    """
-    prepared = prepare(model)
-    tau = np.empty((recording.samples, model.dof))
-
-    def block(rows):
-        qd = _writable(recording.velocity, rows)
-        prepared.inverse_dynamics_batch_into(
-            _writable(recording.position, rows), qd, _writable(recording.acceleration, rows),
-            qd, tau[rows])
-        return rows
-
-    for rows in map_in_threads(block, _blocks(recording.samples), available_cores()):
-        if progress is not None:
-            progress.show('efforts', rows.stop / recording.samples)
-    return tau
-
-
-def compute_terms(model, recording, progress=None):
-    """
-    Return the four terms of tau of every sample: M qdd, C qd, g and tau_f.
-
-    :param model: the robot.
-    :param recording: a recording with velocity and acceleration.
-    :param progress: a :class:`Progress` to advance (step ``terms``), or None.
-    :return: {name: array of shape (samples, dof) [N m | N]} for the names in :data:`TERMS`.
-    """
-    terms = {name: np.empty((recording.samples, model.dof)) for name in TERMS}
-
-    def block(rows):
-        values = inverse_dynamics_terms_batch(
-            model, *(_writable(values, rows) for values in (
-                recording.position, recording.velocity, recording.acceleration)))
-        for name in TERMS:
-            terms[name][rows] = values[name]
-        return rows
-
-    for rows in map_in_threads(block, _blocks(recording.samples), available_cores()):
-        if progress is not None:
-            progress.show('terms', rows.stop / recording.samples)
-    return terms
-
-
-# --- Times in messages ----------------------------------------------------------------------
-
-def _stamp_offset(recording) -> int:
-    """Return the first header stamp [ns] for a bag (its time counts from it); 0 for a CSV."""
-    return int(recording.stamps_ns[0]) - int(np.round(recording.time[0] * 1e9))
-
-
-def _format_ns(stamp_ns: int) -> str:
-    seconds, nanoseconds = divmod(int(stamp_ns), 1_000_000_000)
-    return f'{seconds}.{nanoseconds:09d}'
-
-
-def describe_time(recording, row: int) -> str:
-    """
-    Return ``t = ... s`` of a sample, with the header stamp for a bag.
-
-    :param recording: the recording.
-    :param row: the sample.
-    :return: a CSV time as written (``t = 0.25 s``), or a bag's time since its first stamp and
-        the stamp itself (``t = 0.25 s (stamp 1700000000.373456789 s)``), exactly.
-    """
-    offset = _stamp_offset(recording)
-    if not offset:
-        return f't = {float(recording.time[row])!r} s'
-    since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
-    since = since.rstrip('0').rstrip('.')
-    return f't = {since} s (stamp {_format_ns(recording.stamps_ns[row])} s)'
-
-
 # --- Checks ---------------------------------------------------------------------------------
 
 def _check_finite(recording, values, what: str) -> None:
@@ -414,14 +215,6 @@ def _check_outputs(args) -> Optional[str]:
 
 
 # --- Outputs --------------------------------------------------------------------------------
-
-def _effort_unit(model, joint: int) -> str:
-    return 'N' if model.joints[joint].is_prismatic else 'N m'
-
-
-def _speed_unit(model, joint: int) -> str:
-    return 'm/s' if model.joints[joint].is_prismatic else 'rad/s'
-
 
 def header_lines(recording, completed, params_file: str):
     """
@@ -518,120 +311,6 @@ def exceedance_line(model, recording, tau, found: Exceedance) -> str:
             f'{abs(tau[found.peak, joint]):.4f} {unit})')
 
 
-def _envelope(time, values):
-    """Return (time, values) thinned to each bucket's minimum and maximum, in time order."""
-    samples = len(values)
-    if samples <= 2 * _PLOT_POINTS:
-        return time, values
-    per = -(-samples // _PLOT_POINTS)
-    padded = np.pad(values, (0, per * _PLOT_POINTS - samples), mode='edge')
-    table = padded.reshape(_PLOT_POINTS, per)
-    starts = np.arange(_PLOT_POINTS) * per
-    lowest = starts + np.argmin(table, axis=1)
-    highest = starts + np.argmax(table, axis=1)
-    rows = np.minimum(np.stack([np.minimum(lowest, highest), np.maximum(lowest, highest)],
-                               axis=1).ravel(), samples - 1)
-    rows = np.concatenate([[0], rows, [samples - 1]])
-    return time[rows], values[rows]
-
-
-def plot_profile(path, image_format: str, model, recording, tau, terms, title: str) -> None:
-    """
-    Draw one panel per joint: tau, its four terms and the effort limits over time.
-
-    Long inputs are drawn as each line's minimum and maximum per bucket of samples (about
-    two per pixel column), which keeps every peak. The image is written to a temporary
-    sibling and renamed, so a failure leaves nothing behind.
-
-    :param path: the image file.
-    :param image_format: its format (``png``, ``svg``, ...).
-    :param model: the robot.
-    :param recording: the recording (its time axis) [s].
-    :param tau: efforts [N m | N], shape (samples, dof).
-    :param terms: the four terms [N m | N], as :func:`compute_terms` returns them.
-    :param title: the figure's title.
-    :raises ConfigError: if the file cannot be written.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-
-    figure = Figure(figsize=(_PLOT_WIDTH, _PANEL_HEIGHT * model.dof + 1.1), dpi=PLOT_DPI,
-                    layout='constrained')
-    FigureCanvasAgg(figure)
-    axes = figure.subplots(model.dof, 1, sharex=True, squeeze=False)[:, 0]
-    series = {'effort': tau, **terms}
-    for joint, ax in enumerate(axes):
-        unit = _effort_unit(model, joint)
-        # The effort first and wide, so that a term equal to it shows inside it.
-        for key, label, colour in PLOT_LINES:
-            ax.plot(*_envelope(recording.time, series[key][:, joint]), color=colour,
-                    linewidth=_EFFORT_WIDTH if key == 'effort' else _TERM_WIDTH, label=label)
-        peak = float(np.abs(tau[:, joint]).max())
-        limit = float(model.effort_limits[joint])
-        note = f'peak |tau| {peak:.4g} {unit}'
-        if np.isfinite(limit):
-            note += f', {100 * peak / limit:.0f} % of the limit {limit:g} {unit}'
-            if limit <= _LIMIT_IN_VIEW * peak:
-                for sign in (1.0, -1.0):
-                    ax.axhline(sign * limit, color=LIMIT_COLOUR, linestyle='--',
-                               linewidth=_LIMIT_WIDTH)
-            else:
-                note += ' (off the scale)'
-        ax.text(0.005, 0.96, note, transform=ax.transAxes, ha='left', va='top', fontsize=9,
-                bbox={'facecolor': 'white', 'edgecolor': 'none', 'alpha': 0.8, 'pad': 1.5})
-        ax.set_ylabel(f'{model.joint_names[joint]} [{unit}]')
-        ax.grid(True, color='#dddddd', linewidth=0.6)
-        ax.margins(x=0.0)
-    offset = _stamp_offset(recording)
-    axes[-1].set_xlabel(f'time since the first stamp ({_format_ns(offset)} s) [s]' if offset
-                        else 'time [s]')
-    handles = [Line2D([], [], color=colour, label=label,
-                      linewidth=_EFFORT_WIDTH if key == 'effort' else _TERM_WIDTH)
-               for key, label, colour in PLOT_LINES]
-    handles.append(Line2D([], [], color=LIMIT_COLOUR, linestyle='--', linewidth=_LIMIT_WIDTH,
-                          label='effort limit'))
-    figure.suptitle(title, fontsize=11)
-    figure.legend(handles=handles, loc='outside lower center', ncols=len(handles),
-                  frameon=False, fontsize=9)
-    _write_atomically(path, lambda temporary: _save(figure, temporary, image_format))
-
-
-def _save(figure, path: str, image_format: str) -> None:
-    if image_format != 'png':
-        figure.savefig(path, format=image_format)
-        return
-    # Lines and text in a few colours on white: a 256-colour palette draws the same picture in
-    # a third of the bytes of RGBA.
-    from PIL import Image
-
-    figure.canvas.draw()
-    image = Image.fromarray(np.asarray(figure.canvas.buffer_rgba())).convert('RGB')
-    image.quantize(256, dither=Image.Dither.NONE).save(path, format='PNG', optimize=True)
-
-
-def _write_atomically(path: str, write) -> None:
-    directory, base = os.path.split(os.path.abspath(path))
-    temporary = os.path.join(directory, f'.{base}.{uuid.uuid4().hex[:12]}.tmp')
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    except OSError as error:
-        _remove_quietly(temporary)
-        raise ConfigError(f'{os.path.abspath(path)}: cannot write: '
-                          f'{error.strerror or error}') from error
-    except BaseException:
-        _remove_quietly(temporary)
-        raise
-
-
-def _remove_quietly(path: str) -> None:
-    try:
-        os.remove(path)
-    except FileNotFoundError:
-        pass
-
-
 # --- The program ----------------------------------------------------------------------------
 
 # The steps' times per sample, relative, for the progress bar (a 6-joint arm, 1e5 samples).
@@ -701,16 +380,6 @@ def _run(args, progress: Progress) -> int:
         if found:
             return EXIT_LIMIT_EXCEEDED
     return 0
-
-
-def _compile_summary() -> None:
-    # With the argument types of a run: a recording's time and velocity are read-only.
-    time, velocity = np.arange(2.0), np.zeros((2, 1))
-    time.flags.writeable = velocity.flags.writeable = False
-    summarize(time, np.zeros((2, 1)), velocity, np.full(1, np.inf))
-
-
-register_kernels((_summary_pass,), _compile_summary)
 
 
 def _check_stamps(recording) -> None:

@@ -28,15 +28,15 @@ import copy
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.model import (
     check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS, JOINT_KEYS,
     model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel, TOP_LEVEL_KEYS,
     with_payload)
-from inverse_dynamics.options import NODE_OPTIONS
-from inverse_dynamics.params_file import (
+from inverse_dynamics.node.options import NODE_OPTIONS
+from inverse_dynamics.robot_files.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
     model_from_node_parameters, model_parameters, parameters_for_node, read_parameters_file)
-from inverse_dynamics.urdf import model_from_urdf
+from inverse_dynamics.robot_files.urdf import model_from_urdf
 
 _DESCRIPTION_MODE_KEYS = frozenset(['gravity'] + [key.name for key in PAYLOAD_KEYS])
 _MODE_INDEPENDENT_KEYS = tuple(key for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS

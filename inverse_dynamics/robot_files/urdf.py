@@ -17,12 +17,12 @@ URDF import: the serial chain between two links of a URDF robot, as this package
 
 URDF (http://wiki.ros.org/urdf/XML) puts each joint's frame at its child link's frame: the joint
 ``origin`` is the pose of that frame in the parent link's frame (fixed-axis roll-pitch-yaw, the
-convention of :func:`inverse_dynamics.model.rpy_to_matrix`), the ``axis`` is in the joint frame,
-and a link's ``inertial/origin`` places its centre of mass and the axes of its inertia tensor
-(about the centre of mass) in the link frame. Units: m, rad, kg, kg m^2, N m or N.
+convention of :func:`inverse_dynamics.mathematics.model.rpy_to_matrix`), the ``axis`` is in the
+joint frame, and a link's ``inertial/origin`` places its centre of mass and the axes of its inertia
+tensor (about the centre of mass) in the link frame. Units: m, rad, kg, kg m^2, N m or N.
 
-The conversion (the model of :mod:`inverse_dynamics.model`: joint ``i``'s origin in joint
-``i - 1``'s frame at q = 0, link ``i``'s mass, CoM and inertia in joint ``i``'s frame):
+The conversion (the model of :mod:`inverse_dynamics.mathematics.model`: joint ``i``'s origin in
+joint ``i - 1``'s frame at q = 0, link ``i``'s mass, CoM and inertia in joint ``i``'s frame):
 
 - The chain is the path from the base link to the tip link; its movable joints (revolute,
   continuous as revolute, prismatic) become the model's joints, in order.
@@ -48,11 +48,10 @@ import math
 from typing import Dict, List, Optional, Tuple
 from xml.etree import ElementTree
 
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.model import (
     check_gravity, check_inertia, combine_bodies, ConfigError, DEFAULT_GRAVITY, Frame,
-    INERTIA_KEYS,
-    inertia_matrix, JOINT_NAME_PATTERN, make_joint, make_model, model_to_parameters, RobotModel,
-    rpy_to_matrix)
+    INERTIA_KEYS, inertia_matrix, JOINT_NAME_PATTERN, make_joint, make_model, model_to_parameters,
+    RobotModel, rpy_to_matrix)
 import numpy as np
 
 MOVABLE_TYPES = ('revolute', 'continuous', 'prismatic')
@@ -611,9 +610,9 @@ def convert_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str] =
     :param source: what to call the document in messages (a file name).
     :param friction: read the joints' ``<dynamics damping friction>`` as viscous and Coulomb
         friction (as Gazebo and Pinocchio read them); false leaves friction out.
-    :return: ``(model, notes)``: the :class:`~inverse_dynamics.model.RobotModel`, validated by
-        the same checks as a parameter file, with the URDF's links as named frames, and
-        human-readable notes on what the conversion did (chain, merged bodies, locked joints,
+    :return: ``(model, notes)``: the :class:`~inverse_dynamics.mathematics.model.RobotModel`,
+        validated by the same checks as a parameter file, with the URDF's links as named frames,
+        and human-readable notes on what the conversion did (chain, merged bodies, locked joints,
         friction, armature), for a header comment or a log.
     :raises ConfigError: naming the source and the URDF element.
     """
@@ -687,7 +686,7 @@ def parameters_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optiona
     The arguments are those of :func:`convert_urdf`.
 
     :return: ``(parameters, notes)``: the nested parameter map of the model
-        (:func:`inverse_dynamics.model.model_to_parameters`) and the conversion notes.
+        (:func:`inverse_dynamics.mathematics.model.model_to_parameters`) and the conversion notes.
     :raises ConfigError: naming the source and the URDF element.
     """
     model, notes = convert_urdf(xml, base_link, tip_link, gravity, source)
@@ -704,7 +703,7 @@ def model_from_urdf(xml, base_link: Optional[str] = None, tip_link: Optional[str
     :param tip_link: last link of the chain (``None`` or empty: the single movable path's end).
     :param gravity: gravitational acceleration in the base link's frame [m/s^2].
     :param source: what to call the document in messages (a file name).
-    :return: a :class:`inverse_dynamics.model.RobotModel`.
+    :return: a :class:`inverse_dynamics.mathematics.model.RobotModel`.
     :raises ConfigError: naming the source and the URDF element or parameter.
     """
     return convert_urdf(xml, base_link, tip_link, gravity, source)[0]

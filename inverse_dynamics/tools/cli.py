@@ -79,7 +79,7 @@ def fail(program: str, error) -> int:
 
 def node_help() -> str:
     """Return the text of ``inverse_dynamics_node --help``: usage, topics, parameters."""
-    from inverse_dynamics.options import NODE_OPTIONS, TOPICS
+    from inverse_dynamics.node.options import NODE_OPTIONS, TOPICS
 
     def wrapped(text, indent):
         return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
@@ -136,7 +136,7 @@ def node_main(args=None) -> int:
               'FILE -p NAME:=VALUE; see inverse_dynamics_node --help)', file=sys.stderr)
         return 2
     try:
-        from inverse_dynamics.node import main
+        from inverse_dynamics.node.inverse_dynamics_node import main
     except ImportError as error:  # rclpy, a message package or the middleware library
         return fail('inverse_dynamics_node', (
             f'ROS 2 is not available ({error}): source a ROS 2 Jazzy installation '

@@ -27,10 +27,11 @@ throttles the warnings and computes the diagnostic values. Units: rad, m, s, N m
 import time
 from typing import Any, Dict, Mapping, Optional, Sequence
 
-from inverse_dynamics.differentiation import Differentiator
-from inverse_dynamics.dynamics import gather_finite, prepare
-from inverse_dynamics.model import RobotModel
-from inverse_dynamics.options import NODE_OPTIONS
+from inverse_dynamics.mathematics.differentiation import Differentiator
+from inverse_dynamics.mathematics.dynamics import prepare
+from inverse_dynamics.mathematics.kernels import gather_finite
+from inverse_dynamics.mathematics.model import RobotModel
+from inverse_dynamics.node.options import NODE_OPTIONS
 import numpy as np
 
 # Drop reasons, in the order the diagnostics list them.
@@ -128,7 +129,8 @@ class JointStep:
         Prepare the step and load its compiled kernels.
 
         :param model: the robot.
-        :param options: the checked node options (:data:`inverse_dynamics.options.NODE_OPTIONS`).
+        :param options: the checked node options
+            (:data:`inverse_dynamics.node.options.NODE_OPTIONS`).
         :param position: output buffer (float64, ``dof`` long) for the positions used.
         :param velocity: output buffer for the velocities used.
         :param effort: output buffer for the efforts.
@@ -243,7 +245,7 @@ def next_differentiator(differentiator: Optional[Differentiator], old, new):
     running one.
 
     :param differentiator: the one in use (None: none yet).
-    :param old: the previous :class:`~inverse_dynamics.configuration.Configuration` (or None).
+    :param old: the previous :class:`~inverse_dynamics.node.configuration.Configuration` (or None).
     :param new: the new configuration.
     :return: a differentiator for ``new`` (None while it has no model).
     """

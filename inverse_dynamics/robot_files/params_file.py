@@ -19,8 +19,8 @@ A parameter file maps node names to ``ros__parameters`` (rcl_yaml_param_parser; 
 also be a namespace holding node names). rcl matches a key against a node's fully qualified
 name after putting a ``/`` in front of it, where ``/*`` stands for one name token and ``/**``
 for any number of them (rclpy's ``_populate_node_parameters_from_rcl_params``). One file holds
-the robot model (:mod:`inverse_dynamics.model`), the node's options
-(:mod:`inverse_dynamics.options`) and ROS's own parameters; this module tells them apart, so
+the robot model (:mod:`inverse_dynamics.mathematics.model`), the node's options
+(:mod:`inverse_dynamics.node.options`) and ROS's own parameters; this module tells them apart, so
 that the node, the command-line tools and :func:`load_model` read one file the same way.
 Never imports ROS: rcl reads the file for the node, this module for everyone else, and checks
 it before rcl does so that mistakes get a message that says what to do.
@@ -34,9 +34,9 @@ import re
 import textwrap
 from typing import Any, Dict, Iterable, List, Mapping, Tuple
 
-from inverse_dynamics.model import (
+from inverse_dynamics.mathematics.model import (
     ConfigError, flatten_parameters, model_from_parameters, RESERVED_NAMES, RobotModel)
-from inverse_dynamics.options import NODE_OPTION_NAMES
+from inverse_dynamics.node.options import NODE_OPTION_NAMES
 import yaml
 
 NODE_NAME = 'inverse_dynamics'
@@ -226,7 +226,8 @@ def model_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'
 
     :param parameters: flat or nested parameters, as a node or a parameter file has them.
     :param source: what to call them in error messages.
-    :return: a flat dictionary for :func:`inverse_dynamics.model.model_from_parameters`.
+    :return: a flat dictionary for
+        :func:`inverse_dynamics.mathematics.model.model_from_parameters`.
     :raises ConfigError: if a joint is named like a node parameter.
     """
     flat = flatten_parameters(parameters)
@@ -242,7 +243,7 @@ def model_from_node_parameters(parameters: Mapping[str, Any], source: str = '<pa
 
     :param parameters: flat or nested parameters, as a node or a parameter file has them.
     :param source: what to call them in error messages (usually the file name).
-    :return: a :class:`~inverse_dynamics.model.RobotModel`.
+    :return: a :class:`~inverse_dynamics.mathematics.model.RobotModel`.
     :raises ConfigError: naming the source and the parameter.
     """
     return model_from_parameters(model_parameters(parameters, source), source)
@@ -254,7 +255,7 @@ def load_model(path, node_name: str = NODE_NAME) -> RobotModel:
 
     :param path: the file.
     :param node_name: the node whose parameters to read.
-    :return: a :class:`~inverse_dynamics.model.RobotModel`.
+    :return: a :class:`~inverse_dynamics.mathematics.model.RobotModel`.
     :raises ConfigError: naming the file and the parameter.
     """
     return model_from_node_parameters(load_parameters_file(path, node_name),
@@ -279,10 +280,10 @@ def default_parameters_file() -> Path:
         candidates.append(Path(get_package_share_directory(PACKAGE_NAME, print_warning=False)))
     except (ImportError, LookupError, OSError, ValueError):
         pass  # no ament index here (plain virtual environment): use the layouts below
-    here = Path(__file__).resolve()
-    if len(here.parents) > 4:
-        candidates.append(here.parents[4] / 'share' / PACKAGE_NAME)
-    candidates += [here.parents[1] / 'share' / PACKAGE_NAME, here.parents[1]]
+    package = Path(__file__).resolve().parents[1]  # .../inverse_dynamics
+    if len(package.parents) > 3:
+        candidates.append(package.parents[3] / 'share' / PACKAGE_NAME)
+    candidates += [package.parent / 'share' / PACKAGE_NAME, package.parent]
     for directory in candidates:
         path = directory / 'config' / DEFAULT_ROBOT_FILE
         if path.is_file():

@@ -1,0 +1,22 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Recordings and what is done with them: CSV and bags, profiles, identification.
+
+CSV files and ROS 2 bags in and out, effort profiles, the identification and its excitation.
+
+Imports the mathematics and the robot files; never ROS (rosbags, matplotlib and scipy are
+imported when a function needs them).
+"""
