@@ -15,6 +15,6 @@
 """
 Robot files: the ROS parameter-file YAML of a robot and its URDF, read into a model.
 
-Imports the mathematics (for the model and its checks), PyYAML and the standard library;
-never ROS.
+Imports the mathematics (the model and its checks), the names of the node options (one file
+holds both; node/options.py is plain Python), PyYAML and the standard library; never ROS.
 """

@@ -131,3 +131,18 @@ def test_the_documents_use_the_public_api_only():
                 used.update(name.strip() for name in names.replace('\n', ',').split(',')
                             if name.strip())
     assert used and used <= set(inverse_dynamics.__all__), used - set(inverse_dynamics.__all__)
+
+
+def test_layout_picture_is_drawn_from_the_tree(tmp_path):
+    # doc/layout.svg shows the subpackages, their modules and their imports, read from the
+    # source: after adding or moving a module, run python scripts/draw_layout.py.
+    output = tmp_path / 'layout.svg'
+    result = subprocess.run([sys.executable, str(PACKAGE.parent / 'scripts' / 'draw_layout.py'),
+                             str(output)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout == f'wrote {output}\n'
+    drawn = output.read_text()
+    assert drawn == (PACKAGE.parent / 'doc' / 'layout.svg').read_text(), \
+        'doc/layout.svg is out of date: run python scripts/draw_layout.py'
+    for subpackage in SUBPACKAGES:
+        assert f'>{subpackage}/<' in drawn
