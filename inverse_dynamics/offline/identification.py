@@ -53,8 +53,14 @@ The steps, each a function here:
    over the identified parameters, subject to J_j >= 0 for every identified link and
    armature, viscous, Coulomb >= 0: a convex problem (a semidefinite program), solved by a
    primal log-barrier method, Newton steps on F - mu (sum_j log det J_j + sum log x) for
-   mu = 1, 0.1, ..., 1e-9 (Boyd and Vandenberghe 2004, ch. 11). Every iterate, and so the
-   result, is strictly inside the physical set. (Log-Cholesky coordinates of J with scipy's
+   mu from the start's distance to the optimum down to 1e-9 in steps of 10 (Boyd and
+   Vandenberghe 2004, ch. 11; :mod:`inverse_dynamics.offline.physical_fit`). Every iterate,
+   and so the result, is strictly inside the physical set: each J_j passes a Cholesky test
+   with a margin, and a step goes at most 99 % of the way to the boundary. Its tests compare
+   quantities far above rounding, so that the result is the same on every BLAS kernel; where
+   the method cannot go on, the result is its best physical iterate and
+   :attr:`Identification.warnings` says why.
+   (Log-Cholesky coordinates of J with scipy's
    ``least_squares``, Rucker and Wensing 2022, were tried first: where a constraint is
    active, as it is whenever the data or the prior push a link against the boundary, the
    optimum lies at infinity in those coordinates, and the solver crept on for thousands of
@@ -80,11 +86,10 @@ from inverse_dynamics.mathematics.model import ConfigError, RobotModel
 from inverse_dynamics.mathematics.regressor import (
     ACTUATOR_PARAMETERS, link_bodies, LINK_PARAMETERS, model_from_parameter_vector,
     model_to_parameter_vector, parameter_count, parameter_names, torque_regressor_batch)
+from inverse_dynamics.offline.physical_fit import _scipy, barrier_fit, pseudo_inertia
 import numpy as np
 
 GROUPS = ('inertia', 'friction', 'armature')
-SCIPY_HINT = ('the identification needs scipy: pip install scipy (or run make in the '
-              'inverse_dynamics repository)')
 PRIOR_WEIGHT = 1.0
 RANK_TOLERANCE = 1e-6  # relative residual below which a unit-norm column is dependent
 # A parameter has no effect when its column times its scale sigma_i (an effort) is below this
@@ -92,20 +97,10 @@ RANK_TOLERANCE = 1e-6  # relative residual below which a unit-norm column is dep
 ZERO_EFFECT = 1e-9
 ZERO_COLUMN = 1e-10  # of an excitation: a column below this times the largest one is zero
 MIN_SAMPLES = 10
-BARRIER_FINAL = 1e-9  # the last weight of the log barrier of the physical set
 # Coefficients of a regrouping (between unit-norm columns) below this are rounding: the
 # dependencies are kinematic, exact, whatever the noise of the efforts.
 _COEFFICIENT_ROUNDING = 1e-8
 _CHUNK = 4096  # samples per block of the compression
-
-
-def _scipy():
-    try:
-        import scipy.linalg
-        import scipy.optimize
-    except ImportError as error:
-        raise ConfigError(SCIPY_HINT) from error
-    return scipy
 
 
 # --- Parameter groups ---------------------------------------------------------------------
@@ -374,38 +369,6 @@ def base_parameters(data: RegressionData, model: RobotModel, free,
 
 # --- Physical consistency ------------------------------------------------------------------
 
-def _pseudo_basis() -> np.ndarray:
-    """Return E_a = dJ / dpi_a (10 x 4 x 4): J = [[Sigma, h], [h^T, m]], Sigma = tr(I)/2 E - I."""
-    basis = np.zeros((LINK_PARAMETERS, 4, 4))
-    basis[0, 3, 3] = 1.0
-    for axis in range(3):
-        basis[1 + axis, axis, 3] = basis[1 + axis, 3, axis] = 1.0
-    for place, (row, col) in enumerate(((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))):
-        if row == col:
-            basis[4 + place, :3, :3] = 0.5 * np.eye(3)
-            basis[4 + place, row, row] -= 1.0
-        else:
-            basis[4 + place, row, col] = basis[4 + place, col, row] = -1.0
-    return basis
-
-
-_PSEUDO_BASIS = _pseudo_basis()
-
-
-def pseudo_inertia(link) -> np.ndarray:
-    """
-    Return a link's pseudo-inertia J = [[Sigma, h], [h^T, m]] of its 10 parameters.
-
-    Sigma = tr(I)/2 E - I is the second moment of the mass about the joint-frame origin
-    [kg m^2]; J is positive semi-definite exactly when some mass distribution has these
-    parameters (Wensing, Kim, Slotine 2017).
-
-    :param link: [m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] [kg, kg m, kg m^2].
-    :return: J, 4 x 4.
-    """
-    return np.tensordot(np.asarray(link, dtype=float), _PSEUDO_BASIS, axes=1)
-
-
 def physical_link(mass: float, com, inertia, mass_floor: float,
                   length: float) -> Tuple[np.ndarray, bool]:
     """
@@ -569,92 +532,6 @@ def _regularized_solution(stacked, prior_pi, free, scales, prior_weight) -> np.n
     return pi
 
 
-def _barrier_fit(stacked, prior_pi, free, scales, links, start, prior_weight):
-    """
-    Return (pi, Newton steps) minimizing the fit's objective over the physical set.
-
-    In y = (pi_F - prior_F) / sigma_F: F(y) = |A y - b|^2 + w |y|^2 - mu (sum_j log det J_j
-    + sum_d log x_d), J_j the identified links' pseudo-inertias and x_d the identified drive
-    values, for mu = 1, 0.1, ... down to BARRIER_FINAL, each by damped Newton steps from the
-    last (a primal path-following interior-point method; Boyd and Vandenberghe 2004,
-    ch. 11). Every iterate is strictly physical: a step that would leave the set is shortened.
-    """
-    matrix = stacked[:, :-1][:, free] * scales[free]
-    target = -stacked @ np.append(prior_pi, -1.0)
-    size = len(free)
-    quadratic = 2.0 * (matrix.T @ matrix + prior_weight * np.eye(size))
-    link_columns = [np.searchsorted(free, np.arange(LINK_PARAMETERS * j,
-                                                    LINK_PARAMETERS * (j + 1)))
-                    for j in links]
-    drives = np.flatnonzero(free >= LINK_PARAMETERS * (len(prior_pi) // (
-        LINK_PARAMETERS + ACTUATOR_PARAMETERS)))
-    sigma = scales[free]
-
-    def parameters(y):
-        pi = prior_pi.copy()
-        pi[free] += sigma * y
-        return pi
-
-    def value(y, mu):
-        pi = parameters(y)
-        logs = 0.0
-        for columns in link_columns:
-            try:
-                lower = np.linalg.cholesky(pseudo_inertia(pi[free[columns]]))
-            except np.linalg.LinAlgError:
-                return math.inf
-            logs += 2.0 * np.log(np.diag(lower)).sum()
-        values = pi[free[drives]]
-        if np.any(values <= 0.0):
-            return math.inf
-        residual = matrix @ y - target
-        return residual @ residual + prior_weight * (y @ y) - mu * (logs + np.log(values).sum())
-
-    def derivatives(y, mu):
-        pi = parameters(y)
-        gradient = 2.0 * (matrix.T @ (matrix @ y - target) + prior_weight * y)
-        hessian = quadratic.copy()
-        for columns in link_columns:
-            inverse = np.linalg.inv(pseudo_inertia(pi[free[columns]]))
-            products = inverse @ _PSEUDO_BASIS  # J^-1 E_a
-            scale = sigma[columns]
-            gradient[columns] -= mu * np.trace(products, axis1=1, axis2=2) * scale
-            hessian[np.ix_(columns, columns)] += mu * np.einsum(
-                'aij,bji->ab', products, products) * np.outer(scale, scale)
-        values = pi[free[drives]]
-        gradient[drives] -= mu * sigma[drives] / values
-        hessian[drives, drives] += mu * (sigma[drives] / values) ** 2
-        return gradient, hessian
-
-    y = (start[free] - prior_pi[free]) / sigma
-    steps = 0
-    mu = 1.0
-    while True:
-        current = value(y, mu)
-        for _ in range(100):
-            gradient, hessian = derivatives(y, mu)
-            try:
-                step = -np.linalg.solve(hessian, gradient)
-            except np.linalg.LinAlgError:
-                step = -np.linalg.lstsq(hessian, gradient, rcond=None)[0]
-            decrease = -gradient @ step
-            steps += 1
-            if decrease < 2e-9:
-                break
-            length = 1.0
-            while True:  # backtracking (Armijo): stay inside, and go down
-                trial = value(y + length * step, mu)
-                if trial <= current - 0.25 * length * decrease or length < 1e-12:
-                    break
-                length *= 0.5
-            if not math.isfinite(trial):
-                break
-            y, current = y + length * step, trial
-        if mu <= BARRIER_FINAL:
-            return parameters(y), steps
-        mu *= 0.1
-
-
 @dataclass(frozen=True, eq=False)
 class Identification:
     """
@@ -666,7 +543,9 @@ class Identification:
     ``least_squares_problem``: None if it is physically consistent, else why not;
     ``base``: the base parameters of the fitting data; ``noise``: per joint s_j [N m | N];
     ``scales``: the sigma_i of the prior term; ``groups``; ``free``: the mask of identified
-    parameters; ``solver``: a one-line summary of the nonlinear solve.
+    parameters; ``solver``: a one-line summary of the nonlinear solve; ``notes``: remarks on
+    the fit; ``warnings``: why the fit stopped before it converged, if it did (its result is
+    then its best physical iterate, not the optimum).
     """
 
     model: RobotModel
@@ -682,6 +561,7 @@ class Identification:
     free: np.ndarray
     solver: str
     notes: Tuple[str, ...] = ()
+    warnings: Tuple[str, ...] = ()
 
 
 def identify(prior: RobotModel, data: RegressionData, groups: Sequence[str] = GROUPS,
@@ -693,10 +573,13 @@ def identify(prior: RobotModel, data: RegressionData, groups: Sequence[str] = GR
         are kept, its inertial and drive values are the start and the prior.
     :param data: the fitting samples (:func:`regression_data` of ``prior``).
     :param groups: the parameter groups to identify (:data:`GROUPS`).
-    :param prior_weight: w of the prior term (module docstring).
+    :param prior_weight: w > 0 of the prior term (module docstring).
     :return: the :class:`Identification`.
     :raises ConfigError: if the samples excite none of the parameters to identify (rank 0).
+    :raises ValueError: if ``prior_weight`` is not finite and > 0.
     """
+    if not (math.isfinite(prior_weight) and prior_weight > 0.0):
+        raise ValueError(f'prior_weight: must be finite and > 0, got {prior_weight!r}')
     groups = tuple(groups)
     free = free_mask(prior, groups)
     base = base_parameters(data, prior, free)
@@ -730,17 +613,18 @@ def identify(prior: RobotModel, data: RegressionData, groups: Sequence[str] = GR
                 com @ com * np.eye(3) - np.outer(com, com)))
         start[span] = physical_link(*body, floor, length)[0]
     start[drive_indices] = np.maximum(start[drive_indices], 1e-6 * scales[drive_indices])
-    pi, steps = _barrier_fit(stacked, prior_pi, free_indices, scales, links, start,
-                             prior_weight)
-    model = model_from_parameter_vector(prior, pi)
+    fit = barrier_fit(stacked, prior_pi, free_indices, scales, links, start, prior_weight)
+    model = model_from_parameter_vector(prior, fit.parameters)
     problem = is_physical(prior_pi, prior)
     notes = () if problem is None else (
         f'the prior is no physical body ({problem}); the fit stays inside the physical set',)
     return Identification(
-        model=model, parameters=pi, prior=prior, prior_parameters=prior_pi,
+        model=model, parameters=fit.parameters, prior=prior, prior_parameters=prior_pi,
         least_squares=least_squares, least_squares_problem=is_physical(least_squares, prior),
         base=base, noise=noise, scales=scales, groups=groups, free=free,
-        solver=f'log-barrier Newton method, {steps} steps', notes=notes)
+        solver=f'log-barrier Newton method, {fit.steps} steps, last barrier weight '
+               f'{fit.barrier:.2g}', notes=notes,
+        warnings=() if fit.warning is None else (fit.warning,))
 
 
 def rms_errors(model: RobotModel, q, qd, qdd, tau) -> np.ndarray:
