@@ -173,6 +173,8 @@ def _identify(args, model: RobotModel) -> int:
     _compile()
     data = regression_data(model, q[fit], qd[fit], qdd[fit], tau[fit])
     result = identify(model, data, groups)
+    for warning in result.warnings:
+        print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     fitting = (q[fit], qd[fit], qdd[fit], tau[fit])
     validation_data = regression_data(model, *validation)
     errors = {
@@ -314,7 +316,7 @@ def _robot_file(args, model, recording, fitted, validation_text, result, errors)
     if model.payload is not None:
         comments.append(f"The prior's payload ({model.payload.mass:.6g} kg on "
                         f'{model.joint_names[model.payload.joint]}) is part of that link.')
-    comments += result.notes
+    comments += result.notes + result.warnings
     return format_parameter_file(model_to_parameters(result.model), comments)
 
 
