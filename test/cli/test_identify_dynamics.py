@@ -21,6 +21,7 @@ import sys
 
 from inverse_dynamics import (
     inverse_dynamics_batch, load_model, model_from_parameters, model_to_parameters)
+from inverse_dynamics.offline import physical_fit
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.recording import read_recording
 from inverse_dynamics.tools.identify_dynamics import main
@@ -324,3 +325,19 @@ def test_the_walk_through_in_the_doc_runs_as_written():
             assert text in outputs[-1], outputs[-1]
     assert len(outputs) == 3
     assert load_model('/tmp/identified.yaml').joint_names == ('shoulder', 'elbow')
+
+
+def test_a_fit_that_stops_early_is_a_one_line_warning_and_a_result(recordings, capsys,
+                                                                   monkeypatch, tmp_path):
+    monkeypatch.setattr(physical_fit, 'NEWTON_STEPS', 2)
+    output = tmp_path / 'out.yaml'
+    assert main(['--params-file', PLANAR, recordings('valid'), '--output', str(output)]) == 0
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert lines[-1].startswith('identify_dynamics: warning: the physically consistent fit '
+                                'stopped early: 2 Newton steps did not centre'), captured.err
+    assert 'Traceback' not in captured.err
+    assert load_model(output).joint_names == ('shoulder', 'elbow')
+    header = ' '.join(line.lstrip('# ') for line in output.read_text().splitlines()
+                      if line.startswith('#'))
+    assert lines[-1][len('identify_dynamics: warning: '):] in ' '.join(header.split())

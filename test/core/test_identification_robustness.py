@@ -24,16 +24,19 @@ in config/ and the UR5, noise from none to 0.1 N m) must fit every one to the no
 """
 
 import json
+import math
 import os
 from pathlib import Path
 import subprocess
 import sys
 
-from identification_cases import CONFIG, perturbed, samples, ur5
+from identification_cases import CONFIG, inconsistent_case, perturbed, samples, ur5
 from inverse_dynamics import load_model
+from inverse_dynamics.offline import physical_fit
 from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
 from inverse_dynamics.offline.identification import (
     identify, is_physical, regression_data, rms_errors)
+from inverse_dynamics.offline.physical_fit import pseudo_inertia, pseudo_inertia_factor
 import numpy as np
 import pytest
 
@@ -134,3 +137,52 @@ def test_a_perturbed_robot_is_identified_to_its_noise_level(excitations, robot, 
         # noise-free: the identified robot's efforts are the true ones, to the fit's tolerance
         efforts = np.sqrt(np.mean(np.square(held_out[3]), axis=0))
         assert np.all(error <= 1e-6 * efforts.max())
+
+
+def _thin_link(thickness):
+    """Return a 2 kg link, flat along (1, 1, 1): its second moment there ``thickness`` kg m^2."""
+    axes, _ = np.linalg.qr(np.array([[1.0, 1.0, 1.0], [1.0, -1.0, 0.0], [1.0, 1.0, -2.0]]).T)
+    central = axes @ np.diag([thickness, 0.01, 0.02]) @ axes.T
+    mass, com = 2.0, np.array([0.3, 0.05, 0.1])
+    origin = np.trace(central) * np.eye(3) - central + mass * (
+        com @ com * np.eye(3) - np.outer(com, com))
+    return np.array([mass, *(mass * com), origin[0, 0], origin[0, 1], origin[1, 1],
+                     origin[0, 2], origin[1, 2], origin[2, 2]])
+
+
+def test_an_iterate_must_be_physical_with_a_margin_not_just_pass_cholesky():
+    # np.linalg.cholesky succeeds on these pseudo-inertias, singular to rounding (as on the
+    # iterate that made the first fit's np.linalg.inv raise); the fit's test refuses them
+    for thickness in (1e-15, 1e-17, 2e-18):
+        assert pseudo_inertia_factor(_thin_link(thickness)) is None, thickness
+    for thickness in (1e-4, 1e-8):
+        link = _thin_link(thickness)
+        lower = pseudo_inertia_factor(link)
+        np.testing.assert_allclose(lower @ lower.T, pseudo_inertia(link), rtol=0, atol=1e-14)
+        assert np.all(np.diag(lower) > 0.0) and np.allclose(lower, np.tril(lower))
+    link = _thin_link(1e-4)
+    link[0] = -link[0]
+    assert pseudo_inertia_factor(link) is None
+    link[0] = math.nan
+    assert pseudo_inertia_factor(link) is None
+
+
+def test_a_fit_that_cannot_finish_returns_its_best_physical_iterate_and_says_why(monkeypatch):
+    prior, fitting, _, _ = inconsistent_case()
+    data = regression_data(prior, *fitting)
+    monkeypatch.setattr(physical_fit, 'NEWTON_STEPS', 3)
+    result = identify(prior, data)
+    (warning,) = result.warnings
+    assert warning.startswith('the physically consistent fit stopped early: 3 Newton steps '
+                              'did not centre barrier weight ')
+    assert warning.endswith('the result is its best physical iterate (after 3 Newton steps)')
+    assert '\n' not in warning
+    assert is_physical(result.parameters, prior) is None
+    assert np.all(np.isfinite(result.parameters))
+
+
+@pytest.mark.parametrize('weight', [0.0, -1.0, math.nan, math.inf])
+def test_the_prior_weight_must_be_positive(weight):
+    prior, fitting, _, _ = inconsistent_case()
+    with pytest.raises(ValueError, match=f'^prior_weight: must be finite and > 0, got {weight}'):
+        identify(prior, regression_data(prior, *fitting), prior_weight=weight)
