@@ -46,7 +46,7 @@ import threading
 import time
 from typing import Any, Mapping, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 import rclpy
 from rclpy.context import Context
@@ -140,15 +140,20 @@ class Probe:
     :attr:`trajectories`, :attr:`diagnostics`).
     """
 
-    def __init__(self, ros: RosContext, namespace: str = '', reliable_input: bool = True):
+    def __init__(self, ros: RosContext, namespace: str = '', reliable_input: bool = True,
+                 node: Optional[Node] = None):
         """
         Create the probe node in ``namespace`` and spin it with ``ros``.
 
         :param ros: the context to live in.
         :param namespace: the namespace of the node under test ('' for none).
         :param reliable_input: publish joint_states reliably (false: the sensor-data profile).
+        :param node: the node under test when it runs in this process: :meth:`connect` then
+            reads its counters to say why it did not answer (else its ``/diagnostics``).
         """
         self._ros = ros
+        self._namespace = namespace.rstrip('/')
+        self._node_under_test = node
         self.node = Node('probe', namespace=namespace or None, context=ros.context,
                          start_parameter_services=False)
         self.lock = threading.Condition()
@@ -194,15 +199,18 @@ class Probe:
         :param message: the JointState to send.
         :param timeout: the longest wait [s].
         :return: (joint_torques, effort_commands) messages answering it.
-        :raises AssertionError: if no answer arrives in time.
+        :raises AssertionError: if no answer arrives in time (saying why, as :meth:`connect`).
         """
         torques, commands = self.counts()
+        before = self._node_counts()
         self.publisher.publish(message)
         with self.lock:
             answered = self.lock.wait_for(
                 lambda: len(self.torques) > torques and len(self.commands) > commands, timeout)
-            assert answered, 'no answer from the node within the timeout'
-            return self.torques[-1], self.commands[-1]
+            if answered:
+                return self.torques[-1], self.commands[-1]
+        raise AssertionError(f'no answer from the node within the timeout: '
+                             f'{self._why_unanswered(1, before)}')
 
     def exchange_trajectory(self, message: JointTrajectory, timeout: float = TIMEOUT):
         """
@@ -231,20 +239,24 @@ class Probe:
         :param message: a JointState the node accepts; resending it must not change its state.
         :param timeout: the longest wait [s].
         :return: (joint_torques, effort_commands).
-        :raises AssertionError: if the node never answers.
+        :raises AssertionError: if the node never answers, saying why when the node's counters
+            (or its ``/diagnostics``) tell: e.g. that it dropped every message, and the reason.
         """
         deadline = time.monotonic() + timeout
         assert wait_for(lambda: self.publisher.get_subscription_count() > 0, timeout), \
             'the node never subscribed to joint_states'
+        before = self._node_counts()
+        sent = 0
         while time.monotonic() < deadline:
             torques, commands = self.counts()
             self.publisher.publish(message)
+            sent += 1
             with self.lock:
                 if self.lock.wait_for(lambda: len(self.torques) > torques
                                       and len(self.commands) > commands, 0.2):
                     break
         else:
-            raise AssertionError('the node never answered')
+            raise AssertionError(f'the node never answered: {self._why_unanswered(sent, before)}')
         # Answers to earlier resends may still be on their way: let them land now, so that
         # exchange() cannot take one of them for the answer to its own message.
         settled = self.counts()
@@ -255,6 +267,42 @@ class Probe:
             settled = self.counts()
         with self.lock:
             return self.torques[-1], self.commands[-1]
+
+    def _node_counts(self):
+        """Return the node's (received, dropped) totals, or None when it is not in process."""
+        node = self._node_under_test
+        if node is None:
+            return None
+        statistics = node.statistics
+        return statistics.received, sum(statistics.drops.values())
+
+    def _why_unanswered(self, sent: int, before) -> str:
+        """Return what the node's counters (or its latest diagnostics) say about the silence."""
+        node = self._node_under_test
+        if node is not None:
+            received, dropped = (now - then for now, then in zip(self._node_counts(), before))
+            last = node.statistics.last_drop
+            if not received:
+                return (f'it received none of the {sent} joint_states messages sent (another '
+                        'topic, namespace or domain?)')
+            if dropped == received and last is not None:
+                return f'it dropped every message ({last[0]}): {last[1]}'
+            if not node.configuration.options['enabled']:
+                return f'it received {received} messages but publishes nothing: enabled is false'
+            return f'it received {received} messages and dropped {dropped}'
+        with self.lock:
+            statuses = [status for array in self.diagnostics for status in array.status
+                        if status.name.startswith(f'{self._namespace}/')
+                        and status.name.endswith(': inverse dynamics')]
+        if not statuses:
+            return (f'{sent} joint_states messages sent, and no /diagnostics from a node in '
+                    f'{self._namespace or "/"} to say why')
+        values = {item.key: item.value for item in statuses[-1].values}
+        text = (f'its /diagnostics: messages_received {values.get("messages_received")}, '
+                f'messages_published {values.get("messages_published")}, last_drop '
+                f'{values.get("last_drop")}')
+        warnings = [status for status in statuses if status.level != DiagnosticStatus.OK]
+        return text + (f'; its latest warning: {warnings[-1].message}' if warnings else '')
 
     def destroy(self):
         """Remove the probe node from its context."""
@@ -313,7 +361,7 @@ def running_node(parameters: Optional[Mapping[str, Any]] = None, *,
     node = probe = None
     try:
         node = start_node(ros, parameters, params_file=params_file, **kwargs)
-        probe = Probe(ros, node.get_namespace().rstrip('/'), reliable_input)
+        probe = Probe(ros, node.get_namespace().rstrip('/'), reliable_input, node=node)
         yield RunningNode(ros, node, probe)
     finally:
         if probe is not None:

@@ -89,7 +89,9 @@ def joint_index(names: tuple, joint_names: tuple, other_joints: bool):
                                      f'(the model: {", ".join(joint_names)})')
     missing = [name for name in joint_names if name not in positions]
     if missing:
-        return 'missing_joint', f'missing model joints: {", ".join(missing)}'
+        # The names that did arrive show a mismatch (a prefix, another robot) at a glance.
+        return 'missing_joint', (f'missing model joints: {", ".join(missing)}; the message '
+                                 f'names: {", ".join(names) or "none"}')
     return np.array([positions[name] for name in joint_names], dtype=np.intp)
 
 
@@ -363,13 +365,15 @@ class Statistics:
                              'saturated_efforts': 0}
         self.received = 0
         self.published = 0
+        self.last_drop: Optional[tuple] = None  # (reason, detail) of the latest dropped input
         self._log_after = 0.0  # monotonic time from which the next warning may be logged
         self._held: Dict[str, int] = {}  # what happened since the last warning, by kind
         self._new_period(time.monotonic())
 
     def _new_period(self, now: float):
         self.period = {'start': now, 'received': 0, 'published': 0, 'dropped': 0,
-                       'saturated': 0, 'resets': 0, 'compute_ns': 0, 'compute_max_ns': 0}
+                       'saturated': 0, 'resets': 0, 'compute_ns': 0, 'compute_max_ns': 0,
+                       'drop_reasons': {}, 'last_drop': ''}
 
     def _warning(self, kind: str, text) -> Optional[str]:
         """
@@ -413,16 +417,24 @@ class Statistics:
         :return: the warning to log, or None while the throttle holds it back.
         """
         self.drops[reason] += 1
-        self.period['dropped'] += 1
+        self._count_period_drop(reason, detail)
+        self.last_drop = (reason, detail)
         return self._warning(f'dropped {reason}', lambda: (
             f'dropped a joint_states message ({reason}): {detail}'))
 
     def drop_trajectory(self, reason: str, detail: str) -> Optional[str]:
         """Count a dropped trajectory; return the warning to log, or None while throttled."""
         self.trajectory_drops[reason] += 1
-        self.period['dropped'] += 1
+        self._count_period_drop(f'trajectory {reason}', detail)
         return self._warning(f'dropped trajectories {reason}', lambda: (
             f'dropped a joint_trajectory message ({reason}): {detail}'))
+
+    def _count_period_drop(self, reason: str, detail: str):
+        period = self.period
+        period['dropped'] += 1
+        reasons = period['drop_reasons']
+        reasons[reason] = reasons.get(reason, 0) + 1
+        period['last_drop'] = detail
 
     def reset(self, reason: str) -> Optional[str]:
         """Count a differentiation restart (a stamp fault); return the warning, if due."""
@@ -469,8 +481,13 @@ class Statistics:
                        f'{options["input_timeout"]:g} s')
         elif period['dropped'] or period['saturated']:
             level = WARN
-            message = (f'{period["dropped"]} inputs dropped, {period["saturated"]} outputs '
-                       'saturated in the last period')
+            reasons = ', '.join(f'{reason} {count}'
+                                for reason, count in period['drop_reasons'].items())
+            reasons = f' ({reasons})' if reasons else ''
+            message = (f'{period["dropped"]} inputs dropped{reasons}, {period["saturated"]} '
+                       'outputs saturated in the last period')
+            if period['last_drop']:
+                message += f'; the last drop: {period["last_drop"]}'
         elif (period['resets'] > 1
               and period['resets'] >= RESET_SHARE_WARNING * period['received']):
             level = WARN
@@ -489,6 +506,8 @@ class Statistics:
             ('messages_published', str(self.published)),
         ]
         values += [(f'dropped.{reason}', str(count)) for reason, count in self.drops.items()]
+        values += [('last_drop', 'none' if self.last_drop is None else
+                    f'{self.last_drop[0]}: {self.last_drop[1]}')]
         values += [(f'saturated.{name}', str(self.saturations.get(name, 0)))
                    for name in (model.joint_names if model is not None else ())]
         values += [(f'differentiation_resets.{reason}', str(count))

@@ -96,8 +96,11 @@ def _empty(message):
 
 
 BAD_MESSAGES = {
-    'missing joint': (_without('joint3'), 'missing_joint', 'missing model joints: joint3'),
-    'no names at all': (_empty, 'missing_joint', 'missing model joints: joint1'),
+    'missing joint': (_without('joint3'), 'missing_joint',
+                      'missing model joints: joint3; the message names: gripper_finger, joint4, '
+                      'joint1, joint6, camera_pan, joint5, joint2'),
+    'no names at all': (_empty, 'missing_joint', 'missing model joints: joint1, joint2, joint3, '
+                        'joint4, joint5, joint6; the message names: none'),
     'duplicate name': (_duplicate, 'duplicate_names', 'duplicate joint names: joint2'),
     'position shorter than name': (_assign('position', [0.1] * 7), 'length_mismatch',
                                    '7 positions for 8 names'),
@@ -146,6 +149,15 @@ def test_bad_message_is_dropped_with_its_reason_and_leaves_no_trace(case):
     assert step.compute(joint_state(qd=qd, stamp_ns=3_002_000_000), differentiator) is None
     np.testing.assert_allclose(effort, inverse_dynamics(MODEL, Q, qd, (qd - QD) / 0.002),
                                rtol=0, atol=1e-9)
+
+
+def test_a_message_of_other_names_is_dropped_naming_the_missing_and_the_arrived_ones():
+    step, differentiator, _ = make_step()
+    message = joint_state(order=JOINTS)
+    message.name = ['a', 'b', 'c', 'd', 'e', 'f']
+    assert step.compute(message, differentiator) == (
+        'missing_joint', 'missing model joints: joint1, joint2, joint3, joint4, joint5, joint6; '
+        'the message names: a, b, c, d, e, f')
 
 
 def test_non_finite_values_of_unrelated_joints_are_ignored():
@@ -215,12 +227,34 @@ def test_statistics_count_throttle_and_report():
     assert first.startswith('dropped a joint_states message (missing_joint): missing model')
     assert statistics.drop('missing_joint', 'again') is None  # throttled
     level, message, values = statistics.report(MODEL, options)
-    assert level == WARN and message.startswith('2 inputs dropped')
+    assert level == WARN
+    assert message == ('2 inputs dropped (missing_joint 2), 0 outputs saturated in the last '
+                       'period; the last drop: again')
     values = dict(values)
     assert values['dropped.missing_joint'] == '2'
+    assert values['last_drop'] == 'missing_joint: again'
     assert values['messages_received'] == '1'
     assert values['velocity_source'] == 'message'
     assert statistics.report(None, options)[0] == ERROR
+
+
+def test_the_diagnostics_summary_names_the_reasons_of_the_period_and_its_last_drop():
+    statistics = Statistics()
+    options = dict(DEFAULTS)
+    statistics.drop('missing_joint', 'missing model joints: joint3; the message names: joint1')
+    statistics.drop_trajectory('unknown_joint', 'joints the model does not have: tool')
+    statistics.drop('non_finite', 'non-finite position: [nan]')
+    statistics.saturate(JOINTS, np.array([True] + [False] * 5))
+    level, message, values = statistics.report(MODEL, options)
+    assert (level, message) == (WARN, (
+        '3 inputs dropped (missing_joint 1, trajectory unknown_joint 1, non_finite 1), 1 outputs '
+        'saturated in the last period; the last drop: non-finite position: [nan]'))
+    assert dict(values)['last_drop'] == 'non_finite: non-finite position: [nan]'
+    # A quiet period is ok again; the last drop stays on record.
+    level, message, values = statistics.report(MODEL, options)
+    assert (level, message) == (OK, 'ok')
+    assert dict(values)['last_drop'] == 'non_finite: non-finite position: [nan]'
+    assert dict(Statistics().report(MODEL, options)[2])['last_drop'] == 'none'
 
 
 def test_one_warning_throttle_for_all_reasons_counts_what_it_held_back(monkeypatch):

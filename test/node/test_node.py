@@ -14,6 +14,8 @@
 
 """The node in-process over real DDS: efforts against the core, bad input, parameters, modes."""
 
+import re
+
 from inverse_dynamics import (
     ConfigError, gravity_vector, inverse_dynamics, mass_and_coriolis, model_from_node_parameters,
     model_to_parameters)
@@ -411,6 +413,38 @@ def test_running_node_harness_as_the_readme_shows():
         assert run.node.model.source == str(CONFIG / 'seed_robot.yaml')
         context = run.ros.context
     assert not context.ok()  # shut down when the block ends
+
+
+def test_the_harness_says_why_the_node_never_answered():
+    from inverse_dynamics.testing import running_node
+    from sensor_msgs.msg import JointState
+
+    with running_node(namespace=unique_namespace(),
+                      params_file=str(CONFIG / 'seed_robot.yaml')) as run:
+        state = JointState(name=['a', 'b', 'c', 'd', 'e', 'f'], position=Q.tolist(),
+                           velocity=QD.tolist())
+        with pytest.raises(AssertionError) as raised:
+            run.probe.connect(state, timeout=1.0)
+        with pytest.raises(AssertionError) as exchanged:
+            run.probe.exchange(state, timeout=0.5)
+    reason = ('it dropped every message (missing_joint): missing model joints: joint1, joint2, '
+              'joint3, joint4, joint5, joint6; the message names: a, b, c, d, e, f')
+    assert str(raised.value) == f'the node never answered: {reason}'
+    assert str(exchanged.value) == f'no answer from the node within the timeout: {reason}'
+
+
+def test_a_probe_of_another_process_reads_the_reason_from_the_diagnostics(make_node):
+    node, probe = make_node(seed_parameters(diagnostics_period=0.1))  # no node given to it
+    bad = joint_state()
+    _without('joint6')(bad)
+    with pytest.raises(AssertionError) as raised:
+        probe.connect(bad, timeout=1.0)
+    names = f'missing model joints: joint6; the message names: {", ".join(bad.name)}'
+    assert re.fullmatch(
+        r'the node never answered: its /diagnostics: messages_received (\d+), messages_published '
+        rf'0, last_drop missing_joint: {names}; its latest warning: \d+ inputs dropped '
+        rf'\(missing_joint \d+\), 0 outputs saturated in the last period; the last drop: {names}',
+        str(raised.value)), str(raised.value)
 
 
 def test_a_parameter_file_that_reaches_nothing_is_an_error_despite_overrides(ros, tmp_path):
