@@ -18,11 +18,15 @@
 #
 # Gravity [0, -9.81, 0] is as printed in the document: the arm effectively lies on its side, so
 # the prismatic joint3 carries no weight. Only Izz is given per link; that is exact here (every
-# angular velocity is along z) but is not a physical rigid body, so the tools warn about it.
+# angular velocity is along z) but is not a physical rigid body: planar_inertias says so.
 /**:  # the node that is given this file, under any name and namespace (-r __ns:=/left_arm)
   ros__parameters:
     joints: [joint1, joint2, joint3, joint4, joint5, joint6]
     gravity: [0.0, -9.81, 0.0]
+    # Every revolute axis is along base z, so only Izz of each link acts (checked on load):
+    # the Izz-only inertias below are intended, not a mistake; without this key the tools
+    # and the node warn that no rigid body has them.
+    planar_inertias: true
     joint1:
       type: revolute
       origin_xyz: [0.0, 0.0, 0.0]

@@ -8,6 +8,10 @@
   ros__parameters:
     joints: [joint1, joint2, joint3, joint4, joint5, joint6]
     gravity: [0.0, -9.81, 0.0]
+    # Every revolute axis is along base z, so only Izz of each link acts (checked on load):
+    # the Izz-only inertias below are intended, not a mistake; without this key the tools
+    # and the node warn that no rigid body has them.
+    planar_inertias: true
     joint1:
       type: revolute
       origin_xyz: [0.0, 0.0, 0.0]

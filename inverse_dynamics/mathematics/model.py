@@ -76,6 +76,10 @@ TOP_LEVEL_KEYS = (
     ModelKey('joints', None,
              'Ordered joint names of the serial chain, base to tip (the order of every output).'),
     ModelKey('gravity', list(DEFAULT_GRAVITY), 'Gravity vector [m/s^2] in the base frame.'),
+    ModelKey('planar_inertias', False,
+             'true: every revolute axis is parallel to one base direction (checked), so only '
+             'the inertia about it acts, and inertias beyond a rigid body (Izz only) are '
+             'intended: noted, not warned about.'),
 )
 PAYLOAD_KEYS = (
     ModelKey('payload.mass', 0.0, 'Payload mass [kg] (0: no payload).'),
@@ -291,6 +295,8 @@ class RobotModel:
     gravity: np.ndarray
     source: str = '<parameters>'
     payload: Optional[Payload] = None
+    # Declared (and checked): every revolute axis parallel to one base direction.
+    planar_inertias: bool = False
     # Named frames fixed to links: every joint's, 'base', and a URDF's links.
     frames: Mapping[str, Frame] = field(default_factory=dict, repr=False)
 
@@ -494,7 +500,8 @@ _ORIGIN = _frozen(np.zeros(3))
 
 
 def make_model(joints, gravity=DEFAULT_GRAVITY, source: str = '<values>',
-               frames: Optional[Mapping[str, Frame]] = None) -> RobotModel:
+               frames: Optional[Mapping[str, Frame]] = None,
+               planar_inertias: bool = False) -> RobotModel:
     """
     Return a validated :class:`RobotModel` of joints made by :func:`make_joint`.
 
@@ -503,16 +510,52 @@ def make_model(joints, gravity=DEFAULT_GRAVITY, source: str = '<values>',
     :param source: what to call the values in error messages.
     :param frames: further named frames (a URDF's links); every joint's own frame and
         ``base`` are always there.
+    :param planar_inertias: declare that every revolute axis is parallel to one base
+        direction, so that only each link's inertia about it acts (see :func:`model_notes`;
+        :func:`model_warnings` says when the axes contradict it).
     :return: the model, without a payload (see :func:`with_payload`).
-    :raises ConfigError: for invalid or duplicate joint names or a bad gravity vector.
+    :raises ConfigError: for invalid or duplicate joint names, a bad gravity vector, or a
+        ``planar_inertias`` that is not a bool.
     """
     check_joint_names([joint.name for joint in joints], f'{source}: joints')
+    if not isinstance(planar_inertias, (bool, np.bool_)):
+        raise ConfigError(f'{source}: planar_inertias: must be true or false, got '
+                          f'{planar_inertias!r}')
     named = dict(frames or {})
     named.setdefault(BASE_FRAME, Frame(-1, _IDENTITY, _ORIGIN))
     named.update((joint.name, Frame(index, _IDENTITY, _ORIGIN))
                  for index, joint in enumerate(joints))
     return RobotModel(joints=tuple(joints), gravity=_frozen(check_gravity(
-        gravity, f'{source}: gravity')), source=source, frames=named)
+        gravity, f'{source}: gravity')), source=source, frames=named,
+        planar_inertias=bool(planar_inertias))
+
+
+def revolute_axes_in_base(joints) -> np.ndarray:
+    """
+    Return the unit axes of the revolute joints in base axes at q = 0, shape (revolute, 3).
+
+    The frames' rotations at q = 0 are the products of the origins' roll-pitch-yaw rotations.
+    When all these axes are parallel they stay so at every q (a rotation about an axis keeps
+    the axes parallel to it), so the motion is planar: every link turns about that direction.
+    """
+    rotation = np.eye(3)
+    axes = []
+    for joint in joints:
+        rotation = rotation @ rpy_to_matrix(joint.origin_rpy)
+        if not joint.is_prismatic:
+            axes.append(rotation @ joint.axis)
+    return np.array(axes).reshape(-1, 3)
+
+
+def _planar_contradiction(joints) -> Optional[str]:
+    """Return why the revolute axes are not all parallel (None when they are)."""
+    axes = revolute_axes_in_base(joints)
+    names = [joint.name for joint in joints if not joint.is_prismatic]
+    for name, axis in zip(names[1:], axes[1:]):
+        if np.linalg.norm(np.cross(axes[0], axis)) > 1e-9:
+            return (f'the axis of {name} {np.round(axis, 6).tolist()} is not parallel to that '
+                    f'of {names[0]} {np.round(axes[0], 6).tolist()} (base axes, q = 0)')
+    return None
 
 
 def make_payload(model: RobotModel, mass=0.0, com=(0.0, 0.0, 0.0), inertia=None,
@@ -594,7 +637,8 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
                    if f'inertia.{key}' in values}
         joints.append(make_joint(name, inertia=inertia, source=source,
                                  joint_type=values.pop('type'), **values))
-    model = make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source)
+    model = make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source,
+                       planar_inertias=flat.get('planar_inertias', False))
     return with_payload(model, payload_from_parameters(model, flat, source))
 
 
@@ -634,6 +678,8 @@ def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
         :func:`inverse_dynamics.robot_files.params_file.format_parameter_file`.
     """
     tree = {'joints': list(model.joint_names), 'gravity': model.gravity.tolist()}
+    if model.planar_inertias:
+        tree['planar_inertias'] = True
     for joint in model.joints:
         entry = {
             'type': joint.joint_type,
@@ -663,24 +709,57 @@ def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
     return tree
 
 
-def model_warnings(model: RobotModel):
-    """
-    Return human-readable warnings about a valid but physically doubtful model.
-
-    An inertia tensor whose principal moments violate the triangle inequality (a + b >= c)
-    cannot belong to a real body. The seed robot's Izz-only links are such tensors, and they are
-    exact for its motion about parallel axes, so this is a warning, not an error.
-
-    :param model: the model to inspect.
-    :return: a list of strings, empty when nothing is doubtful.
-    """
+def _triangle_violations(model: RobotModel):
+    """Return the joints whose link inertia's principal moments violate a + b >= c."""
     doubtful = []
     for joint in model.joints:
         moments = np.sort(np.linalg.eigvalsh(joint.inertia))
         if moments[0] + moments[1] < moments[2] * (1.0 - 1e-9):
             doubtful.append(joint.name)
-    if not doubtful:
-        return []
-    return [f'{model.source}: inertia of {", ".join(doubtful)}: principal moments violate the '
+    return doubtful
+
+
+def model_warnings(model: RobotModel):
+    """
+    Return human-readable warnings about a valid but physically doubtful model.
+
+    An inertia tensor whose principal moments violate the triangle inequality (a + b >= c)
+    cannot belong to a real body. Such tensors (Izz only) are exact for a robot whose links all
+    turn about parallel axes, so this is a warning, not an error; a robot file that declares
+    ``planar_inertias: true`` gets a note instead (:func:`model_notes`), as long as its axes
+    bear the declaration out (else that is a warning too).
+
+    :param model: the model to inspect.
+    :return: a list of strings, empty when nothing is doubtful.
+    """
+    warnings = []
+    contradiction = _planar_contradiction(model.joints) if model.planar_inertias else None
+    if contradiction is not None:
+        warnings.append(f'{model.source}: planar_inertias: true, but {contradiction}: the '
+                        'links do not all turn about one direction, so the declaration does '
+                        'not hold')
+    doubtful = _triangle_violations(model)
+    if doubtful and (not model.planar_inertias or contradiction is not None):
+        warnings.append(
+            f'{model.source}: inertia of {", ".join(doubtful)}: principal moments violate the '
             'triangle inequality, so no rigid body has them (exact only for rotation about '
-            'one principal axis)']
+            'one principal axis; a robot whose revolute axes are all parallel can declare '
+            'planar_inertias: true)')
+    return warnings
+
+
+def model_notes(model: RobotModel):
+    """
+    Return informational notes about a model: what its ``planar_inertias`` declaration means.
+
+    :param model: the model to inspect.
+    :return: a list of strings (the node logs them at INFO), empty when there is nothing to say.
+    """
+    doubtful = _triangle_violations(model)
+    if not (doubtful and model.planar_inertias) or _planar_contradiction(model.joints):
+        return []
+    axes = revolute_axes_in_base(model.joints)
+    direction = np.round(axes[0], 6).tolist() if len(axes) else 'none'
+    return [f'{model.source}: planar_inertias: every revolute axis is parallel to {direction} '
+            f'(base axes), so only the inertia about it acts; the inertias of '
+            f'{", ".join(doubtful)} are not those of rigid bodies, as declared']

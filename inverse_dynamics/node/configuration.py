@@ -30,8 +30,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.mathematics.model import (
     check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS, JOINT_KEYS,
-    model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel, TOP_LEVEL_KEYS,
-    with_payload)
+    model_notes, model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel,
+    TOP_LEVEL_KEYS, with_payload)
 from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.robot_files.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
@@ -121,6 +121,9 @@ def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
         # can be listed and set live.
         joints = check_joint_names(values.get('joints'), f'{source}: joints')
         model_parameters(values, source)  # joint names that collide with node parameters
+        for key in TOP_LEVEL_KEYS:
+            if key.default is not None:
+                values.setdefault(key.name, copy.copy(key.default))
         for joint in joints:
             for key in JOINT_KEYS:
                 if key.default is not None:
@@ -251,6 +254,10 @@ def change_notes(old: Optional[Configuration], new: Configuration, logged: set):
             if warning not in logged:
                 logged.add(warning)
                 warnings.append(warning)
+        for note in model_notes(model):
+            if note not in logged:
+                logged.add(note)
+                information.append(note)
         if old is None or old.model is None or old.model.joint_names != model.joint_names:
             information.append(f'model from {model.source}: {model.dof} joints '
                                f'({", ".join(model.joint_names)})')

@@ -61,7 +61,7 @@ def test_text_output_is_laid_out_like_the_seed_printout():
     assert lines[16] == 'f = [ 0.0000  0.0000  0.0000  0.0000  0.0000  0.0000]'
     assert lines[17] == 'tau = [ 7.7023  3.7665  0.4200  0.0091  0.0086  0.0010]'
     assert len(lines) == 18
-    assert 'triangle inequality' in result.stderr
+    assert 'warning' not in result.stderr  # the shipped robot declares planar_inertias
 
 
 def test_precision_and_degrees():

@@ -52,6 +52,14 @@ def _changed(path, value):
 
 DELETE = object()
 
+
+def _planar(**joints):
+    tree = _changed('planar_inertias', True)
+    for name, values in joints.items():
+        tree[name].update(values)
+    return tree
+
+
 MALFORMED = [
     # (what, tree, expected message fragment)
     ('no joints', _changed('joints', DELETE), 'bad.yaml: joints: missing'),
@@ -110,6 +118,8 @@ MALFORMED = [
     ('huge mass', _changed('shoulder.mass', 1e308), 'shoulder.mass: must be at most 1e9'),
     ('huge inertia', _changed('shoulder.inertia.izz', 2e9), 'shoulder.inertia.izz: must be at'),
     ('huge gravity', _changed('gravity', [0.0, 0.0, -1e300]), 'gravity: must be at most 1e9'),
+    ('planar_inertias not a bool', _changed('planar_inertias', 'yes'),
+     "planar_inertias: must be true or false, got 'yes'"),
 ]
 
 
@@ -181,12 +191,53 @@ def test_node_options_and_ros_parameters_are_not_model_keys():
         model_from_parameters(parameters)
 
 
-def test_triangle_inequality_violation_is_a_warning_not_an_error():
+def test_triangle_inequality_violation_is_a_warning_unless_declared_planar(tmp_path):
+    from inverse_dynamics.mathematics.model import model_notes
+
+    # The shipped robot declares its Izz-only inertias: a note, no warning.
     seed = load_model(CONFIG / 'seed_robot.yaml')
-    (warning,) = model_warnings(seed)
-    assert 'joint1, joint2, joint3, joint4, joint5, joint6' in warning
-    assert 'triangle inequality' in warning
-    assert model_warnings(model_from_parameters(flatten_parameters(VALID))) == []
+    assert seed.planar_inertias and model_warnings(seed) == []
+    assert model_notes(seed) == [
+        f'{CONFIG / "seed_robot.yaml"}: planar_inertias: every revolute axis is parallel to '
+        '[0.0, 0.0, 1.0] (base axes), so only the inertia about it acts; the inertias of joint1, '
+        'joint2, joint3, joint4, joint5, joint6 are not those of rigid bodies, as declared']
+    # A user's file with the same inertias and no declaration is warned about.
+    text = (CONFIG / 'seed_robot.yaml').read_text()
+    copy = _write(tmp_path, text.replace('planar_inertias: true', ''), 'my_robot.yaml')
+    mine = load_model(copy)
+    assert not mine.planar_inertias and model_notes(mine) == []
+    assert model_warnings(mine) == [
+        f'{copy}: inertia of joint1, joint2, joint3, joint4, joint5, joint6: principal moments '
+        'violate the triangle inequality, so no rigid body has them (exact only for rotation '
+        'about one principal axis; a robot whose revolute axes are all parallel can declare '
+        'planar_inertias: true)']
+    np.testing.assert_array_equal(inverse_dynamics(mine, *np.ones((3, 6))),
+                                  inverse_dynamics(seed, *np.ones((3, 6))))
+    # Rigid bodies need no declaration, and get neither.
+    valid = model_from_parameters(flatten_parameters(VALID))
+    assert model_warnings(valid) == [] and model_notes(valid) == []
+    assert model_notes(model_from_parameters(_planar())) == []
+
+
+@pytest.mark.parametrize('slide, axis', [
+    ({'type': 'revolute'}, [1.0, 0.0, 0.0]),
+    ({'type': 'revolute', 'axis': [0.0, 0.0, 1.0], 'origin_rpy': [1.5707963267948966, 0, 0]},
+     [0.0, -1.0, 0.0]),
+], ids=['crossed axes', 'a turned frame'])
+def test_a_planar_declaration_that_the_axes_contradict_is_a_warning(slide, axis):
+    from inverse_dynamics.mathematics.model import model_notes
+
+    tree = _planar(slide=slide)
+    tree['slide']['inertia'] = {'izz': 0.01}
+    model = model_from_parameters(flatten_parameters(tree), 'mine.yaml')
+    assert model_warnings(model) == [
+        f'mine.yaml: planar_inertias: true, but the axis of slide {axis} is not parallel to '
+        'that of shoulder [0.0, 0.0, 1.0] (base axes, q = 0): the links do not all turn about '
+        'one direction, so the declaration does not hold',
+        'mine.yaml: inertia of slide: principal moments violate the triangle inequality, so no '
+        'rigid body has them (exact only for rotation about one principal axis; a robot whose '
+        'revolute axes are all parallel can declare planar_inertias: true)']
+    assert model_notes(model) == []
 
 
 def _write(tmp_path, text, name='robot.yaml'):

@@ -57,6 +57,28 @@ def test_default_robot_without_parameter_file(ros, node_process):
     assert process.wait() == 0
     assert 'no --params-file and no joints parameter: using the default robot' in process.output
     assert 'seed_robot.yaml' in process.output
+    # A newcomer's first run: the shipped robot's declared Izz-only inertias are a note.
+    assert '[WARN]' not in process.output, process.output
+    assert 'planar_inertias: every revolute axis is parallel to [0.0, 0.0, 1.0]' in process.output
+
+
+def test_a_copy_of_the_robot_without_the_declaration_is_warned_about(ros, tmp_path, node_process):
+    copy = tmp_path / 'my_robot.yaml'
+    copy.write_text((CONFIG / 'seed_robot.yaml').read_text().replace('planar_inertias: true', ''))
+    process = node_process('--params-file', str(copy))
+    probe = Probe(ros, process.namespace)
+    try:
+        probe.connect(joint_state(), timeout=START_TIMEOUT)
+    finally:
+        probe.destroy()
+    process.process.send_signal(signal.SIGINT)
+    assert process.wait() == 0
+    warnings = [line for line in process.output.splitlines() if '[WARN]' in line]
+    assert len(warnings) == 1 and warnings[0].endswith(
+        f'{copy}: inertia of joint1, joint2, joint3, joint4, joint5, joint6: principal moments '
+        'violate the triangle inequality, so no rigid body has them (exact only for rotation '
+        'about one principal axis; a robot whose revolute axes are all parallel can declare '
+        'planar_inertias: true)'), process.output
 
 
 def _write_parameters(path: Path, key='/**', **changes) -> Path:
