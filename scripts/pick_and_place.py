@@ -13,13 +13,13 @@
 # See the License for the specific language governing permissions and
 
 """
-The motor-sizing example: the seed arm stood upright with candidate drives, and two plans.
+The motor-sizing example: the seed arm's rigid variant upright with drives, and two plans.
 
 Writes into DIRECTORY (created if missing): ``scara.yaml``, config/seed_robot_rigid.yaml with
 gravity along -z (the direction of its joint axes, as a SCARA is mounted) and per joint a
 candidate drive (effort_limit, viscous and Coulomb friction); ``pick_fast.csv`` and
 ``pick_slow.csv``, a rest-to-rest pick-and-place move in 0.6 s and 0.9 s with a quintic time
-law, sampled at 1 kHz with its exact velocities and accelerations. README.md and
+law, sampled at 1 kHz with its exact velocities and accelerations. doc/offline_tools.md and
 doc/motor_sizing.md run torque_profile on them.
 
 Run: ``python scripts/pick_and_place.py DIRECTORY``.

@@ -16,8 +16,8 @@
 Settings shared by every test layer: the markers and the watchdog of DDS tests. Imports no ROS.
 
 The layers: core/ (numerics against independent references), files/ (robot files, parameter
-files, URDF), cli/ (the command-line tools and the README), node/ (the node over real DDS; its
-conftest keeps DDS on this machine), packaging/ and lint/.
+files, URDF), cli/ (the command-line tools, the README and doc/), node/ (the node over real
+DDS; its conftest keeps DDS on this machine), packaging/ and lint/.
 """
 
 import faulthandler

@@ -71,7 +71,7 @@ class ModelKey:
 
 
 # The model's parameters: the top-level ones, and those of each joint (``<joint>.<name>``).
-# The node declares and describes exactly these; the README's table lists them.
+# The node declares and describes exactly these; the table of doc/robot_file.md lists them.
 TOP_LEVEL_KEYS = (
     ModelKey('joints', None,
              'Ordered joint names of the serial chain, base to tip (the order of every output).'),

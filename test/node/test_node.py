@@ -401,7 +401,7 @@ def test_non_finite_differentiated_velocity_is_dropped_even_without_coriolis(mak
 
 
 def test_running_node_harness_as_the_readme_shows():
-    # The README's launch-free integration test, with this suite's domain (node/conftest.py).
+    # The harness example of doc/python_api.md, with this suite's domain (node/conftest.py).
     from inverse_dynamics.testing import running_node
     from sensor_msgs.msg import JointState
 
