@@ -381,7 +381,8 @@ def _frozen(values) -> np.ndarray:
     return array
 
 
-def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, Any]:
+def flatten_parameters(tree: Mapping[str, Any], prefix: str = '',
+                       keep_empty: bool = False) -> Dict[str, Any]:
     """
     Return nested parameter maps as dotted names, the way ROS 2 reads a parameter file.
 
@@ -389,13 +390,15 @@ def flatten_parameters(tree: Mapping[str, Any], prefix: str = '') -> Dict[str, A
 
     :param tree: nested dictionaries (the content of ``ros__parameters``).
     :param prefix: name prefix for the recursion.
+    :param keep_empty: keep an empty map as a value (``{}``) instead of dropping it, so that
+        a file's checks can name it.
     :return: a flat dictionary.
     """
     flat = {}
     for key, value in tree.items():
         name = f'{prefix}{key}'
-        if isinstance(value, Mapping):
-            flat.update(flatten_parameters(value, name + '.'))
+        if isinstance(value, Mapping) and (value or not keep_empty):
+            flat.update(flatten_parameters(value, name + '.', keep_empty))
         else:
             flat[name] = value
     return flat
@@ -614,6 +617,10 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
         known.update(f'{name}.{key}' for key in _JOINT_KEY_NAMES)
     for key in sorted(flat):
         if key not in known:
+            expected = _map_expected(key, names)
+            if expected:
+                raise ConfigError(f'{source}: {key}: must be a map of {expected}, got '
+                                  f'{flat[key]!r}')
             if key.split('.', 1)[0] in names:
                 raise ConfigError(f'{source}: {key}: unknown parameter; a joint takes '
                                   f'{", ".join(_PLAIN_JOINT_KEY_NAMES)} and '
@@ -640,6 +647,21 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
     model = make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source,
                        planar_inertias=flat.get('planar_inertias', False))
     return with_payload(model, payload_from_parameters(model, flat, source))
+
+
+def _map_expected(key: str, names) -> str:
+    """Return what the map is that a value stands in for (``shoulder: 5``), or ''."""
+    head, _, rest = key.partition('.')
+    if head == 'payload':
+        return {'': 'mass, com, joint and inertia',
+                'inertia': ', '.join(INERTIA_KEYS) + ' [kg m^2]'}.get(rest, '')
+    if head not in names:
+        return ''
+    plain = sorted({name.split('.', 1)[0] for name in _JOINT_KEY_NAMES}, key=[
+        name.split('.', 1)[0] for name in _JOINT_KEY_NAMES].index)
+    return {'': f"the joint's parameters ({', '.join(plain)})",
+            'inertia': ', '.join(INERTIA_KEYS) + ' [kg m^2]',
+            'friction': 'viscous, coulomb and smoothing_velocity'}.get(rest, '')
 
 
 # Joint keys whose make_joint argument has another name.

@@ -35,8 +35,9 @@ import textwrap
 from typing import Any, Dict, Iterable, List, Mapping, Tuple
 
 from inverse_dynamics.mathematics.model import (
-    ConfigError, flatten_parameters, model_from_parameters, RESERVED_NAMES, RobotModel)
-from inverse_dynamics.node.options import NODE_OPTION_NAMES
+    check_joint_names, ConfigError, flatten_parameters, model_from_parameters, RESERVED_NAMES,
+    RobotModel)
+from inverse_dynamics.node.options import NODE_OPTION_NAMES, NODE_OPTIONS
 import yaml
 
 NODE_NAME = 'inverse_dynamics'
@@ -124,9 +125,76 @@ def _node_entries(document: Mapping, name: str, prefix: str = '') -> Iterable[Tu
                               f'(or, as a namespace, node names), got {entry!r}')
 
 
-def _mixed_arrays(parameters: Mapping[str, Any]) -> List[str]:
-    return [name for name, value in flatten_parameters(parameters).items()
-            if isinstance(value, list) and {type(item) for item in value} == {int, float}]
+_KINDS = {bool: 'booleans', int: 'integers', float: 'floats', str: 'strings'}
+# The QoS policies rclpy reads from ``qos_overrides.<topic>.<publisher|subscription>.<policy>``
+# (rclpy.qos_overriding_options): enumerations by name (any case), the depth and the
+# durations [ns] as integers >= 0 (a negative depth fails deep in rcl).
+_QOS_NAMES = {
+    'history': ('keep_last', 'keep_all', 'system_default'),
+    'reliability': ('reliable', 'best_effort', 'system_default', 'best_available'),
+    'durability': ('volatile', 'transient_local', 'system_default', 'best_available'),
+    'liveliness': ('automatic', 'manual_by_topic', 'system_default', 'best_available'),
+}
+_QOS_COUNTS = {'depth': 'the queue depth', 'deadline': 'a duration [ns]',
+               'lifespan': 'a duration [ns]', 'liveliness_lease_duration': 'a duration [ns]'}
+# ROS's own parameters that every node declares as booleans: another type is an exception in
+# rclpy's Node constructor.
+_ROS_BOOLEANS = ('use_sim_time', 'start_type_description_service')
+
+
+def _value_problem(value) -> str:
+    """Return why rcl cannot hold ``value`` as one parameter (empty if it can)."""
+    if value is None:
+        return ('must be a value, got null (rcl would read the string "null"); give one or '
+                'remove the key')
+    if isinstance(value, dict):  # only an empty one is left after flattening
+        return ('must be a value, got an empty map {} (rcl would misread the keys after it); '
+                'give one or remove the key')
+    if not isinstance(value, list):
+        return ''
+    if not value:
+        return ('must be a list of values, got [] (rcl would read no value); give them or '
+                'remove the key')
+    kinds = {type(item) for item in value}
+    if not kinds <= set(_KINDS):
+        return ('must be a value or a list of numbers, strings or booleans (a ROS 2 parameter '
+                f'holds no nested lists, maps or nulls), got {value!r}')
+    if kinds == {int, float}:
+        return ('mixes integers and floats, which a ROS 2 parameter cannot hold; write every '
+                f'element as a float (e.g. 0.0), got {value!r}')
+    if len(kinds) > 1:
+        mixed = ' and '.join(sorted(_KINDS[kind] for kind in kinds))
+        return f'mixes {mixed}, which a ROS 2 parameter cannot hold, got {value!r}'
+    return ''
+
+
+def _ros_parameter_problem(name: str, value) -> str:
+    """Return why rclpy would refuse ``value`` for one of ROS's own parameters (or '')."""
+    if name in _ROS_BOOLEANS:
+        return '' if isinstance(value, bool) else f'must be true or false, got {value!r}'
+    if not name.startswith(ROS_PARAMETER_PREFIXES):
+        return ''
+    policy = name.rsplit('.', 1)[-1]
+    if policy in _QOS_NAMES:
+        names = _QOS_NAMES[policy]
+        if isinstance(value, str) and value.lower() in names:
+            return ''
+        return f'must be one of {", ".join(names)}, got {value!r}'
+    if policy in _QOS_COUNTS:
+        if isinstance(value, int) and not isinstance(value, bool) and value >= 0:
+            return ''
+        return f'must be an integer >= 0 ({_QOS_COUNTS[policy]}), got {value!r}'
+    return ''
+
+
+def _check_values(parameters: Mapping[str, Any], name: str) -> Dict[str, Any]:
+    """Return the flat parameters of one node entry, or raise for a value rcl cannot hold."""
+    flat = flatten_parameters(parameters, keep_empty=True)
+    for key, value in flat.items():
+        problem = _value_problem(value) or _ros_parameter_problem(key, value)
+        if problem:
+            raise ConfigError(f'{name}: {key}: {problem}')
+    return flat
 
 
 def read_parameters_file(path) -> Dict[str, Dict[str, Any]]:
@@ -137,7 +205,10 @@ def read_parameters_file(path) -> Dict[str, Dict[str, Any]]:
     :return: node key -> flat parameters (dotted names), in file order; a key that appears
         twice (directly and through a namespace) has its entries merged, later ones winning.
     :raises ConfigError: naming the file: missing or unreadable, not YAML, a URDF, not a map of
-        node names to ``ros__parameters``, or an array that mixes integers and floats.
+        node names to ``ros__parameters``, a value rcl cannot hold (null, an empty map or
+        list, a list of lists or maps, an array that mixes types), or a wrong type for one of
+        ROS's own parameters (``use_sim_time``, ``qos_overrides.*``), which rclpy would
+        raise for in the node's constructor.
     """
     name = os.fspath(path)
     try:
@@ -160,13 +231,7 @@ def read_parameters_file(path) -> Dict[str, Dict[str, Any]]:
                           f'ros__parameters), got {type(document).__name__}')
     entries: Dict[str, Dict[str, Any]] = {}
     for key, parameters in _node_entries(document, name):
-        mixed = _mixed_arrays(parameters)
-        if mixed:
-            raise ConfigError(
-                f'{name}: {mixed[0]}: mixes integers and floats, which a ROS 2 parameter cannot '
-                f'hold; write every element as a float (e.g. 0.0), got '
-                f'{flatten_parameters(parameters)[mixed[0]]!r}')
-        entries.setdefault(key, {}).update(flatten_parameters(parameters))
+        entries.setdefault(key, {}).update(_check_values(parameters, name))
     return entries
 
 
@@ -228,10 +293,11 @@ def model_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'
     :param source: what to call them in error messages.
     :return: a flat dictionary for
         :func:`inverse_dynamics.mathematics.model.model_from_parameters`.
-    :raises ConfigError: if a joint is named like a node parameter.
+    :raises ConfigError: if ``joints`` is not a list of valid joint names, or one is named like
+        a node parameter.
     """
     flat = flatten_parameters(parameters)
-    for name in flat.get('joints') or ():
+    for name in check_joint_names(flat.get('joints'), f'{source}: joints'):
         if name in NODE_RESERVED_NAMES:
             raise ConfigError(f'{source}: joints: {name!r} is a reserved parameter name')
     return {name: value for name, value in flat.items() if is_model_parameter(name)}
@@ -249,17 +315,37 @@ def model_from_node_parameters(parameters: Mapping[str, Any], source: str = '<pa
     return model_from_parameters(model_parameters(parameters, source), source)
 
 
+def check_node_options(parameters: Mapping[str, Any], source: str = '<parameters>'):
+    """
+    Check the node options among flat parameters as the node does at start-up.
+
+    :param parameters: flat parameters (options not given are not checked).
+    :param source: what to call them in error messages (usually the file name).
+    :raises ConfigError: naming the source and the option, with what it must be.
+    """
+    for option in NODE_OPTIONS:
+        if option.name in parameters:
+            try:
+                option.check(parameters[option.name])
+            except ValueError as error:  # ConfigError of check_number, or the option's own
+                raise ConfigError(f'{source}: {error}') from error
+
+
 def load_model(path, node_name: str = NODE_NAME) -> RobotModel:
     """
     Load and validate the robot model of a ROS 2 parameter YAML file.
+
+    The node options in the file are checked too (and then left aside), so that a file the
+    node would refuse is refused here with the same message.
 
     :param path: the file.
     :param node_name: the node whose parameters to read.
     :return: a :class:`~inverse_dynamics.mathematics.model.RobotModel`.
     :raises ConfigError: naming the file and the parameter.
     """
-    return model_from_node_parameters(load_parameters_file(path, node_name),
-                                      source=os.fspath(path))
+    parameters = load_parameters_file(path, node_name)
+    check_node_options(parameters, os.fspath(path))
+    return model_from_node_parameters(parameters, source=os.fspath(path))
 
 
 def default_parameters_file() -> Path:
