@@ -193,9 +193,11 @@ class InverseDynamicsNode(Node):
     def _declare_options(self, values):
         checked = check_options(values, self._source)
         for option in NODE_OPTIONS:
+            # Typed by the option's own check, not by rclpy's, whose refusal of a wrong type
+            # does not name the parameter.
             self._declare(option.name, checked[option.name], ParameterDescriptor(
                 description=option.description, read_only=option.read_only,
-                additional_constraints=option.constraints))
+                additional_constraints=option.constraints, dynamic_typing=True))
 
     # Configuration ----------------------------------------------------------------------------
 
