@@ -52,8 +52,9 @@ BENCHMARK_DIRECTORY = os.path.dirname(os.path.abspath(__file__))
 def write_robot_file(directory):
     """Write the Panda-like arm as a robot file in ``directory``; return its path."""
     from inverse_dynamics.mathematics.model import model_to_parameters
+    from inverse_dynamics.offline.outputs import write_text_file
     from inverse_dynamics.robot_files.params_file import (
-        format_parameter_file, model_from_node_parameters, write_text_file)
+        format_parameter_file, model_from_node_parameters)
 
     model = model_from_node_parameters(panda_like_parameters(), 'panda_like')
     path = os.path.join(directory, 'panda_like.yaml')

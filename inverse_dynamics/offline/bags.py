@@ -25,7 +25,6 @@ for rosbags' deserializer), anything else by rosbags. The writer is atomic.
 from dataclasses import dataclass
 import os
 from pathlib import Path
-import shutil
 import struct
 import tempfile
 from typing import Dict, Optional, Sequence, Tuple
@@ -33,7 +32,7 @@ from typing import Dict, Optional, Sequence, Tuple
 from inverse_dynamics.mathematics.kernels import register_kernels
 from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.offline.csv_files import _check_increasing
-from inverse_dynamics.offline.outputs import one_line, write_error
+from inverse_dynamics.offline.outputs import one_line, write_output
 from numba import njit
 import numpy as np
 
@@ -395,8 +394,8 @@ def write_joint_state_bag(path, stamps_ns, joint_names: Sequence[str], position,
 
     Message ``i`` carries header stamp ``stamps_ns[i]`` (also its bag receive time), so the bag
     plays in step with the recording it was computed from (rviz, PlotJuggler). The bag is
-    written into a temporary sibling directory and renamed when complete; an existing ``path``
-    is not replaced (a directory is too much to delete by mistake).
+    written whole or not at all (:func:`inverse_dynamics.offline.outputs.write_output`); an
+    existing ``path`` is not replaced (a directory is too much to delete by mistake).
 
     :param path: the bag directory to create.
     :param stamps_ns: header stamps [ns], int, shape (samples,).
@@ -431,24 +430,9 @@ def write_joint_state_bag(path, stamps_ns, joint_names: Sequence[str], position,
             raise ValueError(f'{label}: shape {values.shape}, expected {shape}')
         arrays.append(values)
     highlevel, rosbag2, serde, typesys = _import_rosbags()
-    if os.path.lexists(name):
-        raise ConfigError(f'{os.path.abspath(name)}: exists already; choose a new bag name')
-    directory, base = os.path.split(os.path.abspath(name))
-    try:
-        scratch = tempfile.mkdtemp(prefix=f'.{base}.', suffix='.tmp', dir=directory)
-    except OSError as error:
-        raise write_error(name, error) from error
-    try:
-        bag = os.path.join(scratch, base)
-        _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storage)
-        os.rename(bag, name)
-    except OSError as error:
-        raise write_error(name, error) from error
-    except rosbag2.WriterError as error:
-        raise ConfigError(f'{os.path.abspath(name)}: cannot write the bag: '
-                          f'{one_line(error)}') from error
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    write_output(name, lambda bag: _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays,
+                                              topic, storage),
+                 directory=True, errors=(rosbag2.WriterError,))
 
 
 def _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storage):

@@ -23,13 +23,11 @@ the effort limits and the plot. matplotlib is imported only to plot.
 """
 
 from dataclasses import dataclass
-import os
-import uuid
 
 from inverse_dynamics.mathematics.dynamics import inverse_dynamics_terms_batch, prepare
 from inverse_dynamics.mathematics.kernels import register_kernels
-from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.offline.csv_files import available_cores, map_in_threads
+from inverse_dynamics.offline.outputs import write_output
 from numba import njit
 import numpy as np
 
@@ -229,8 +227,8 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
     Draw one panel per joint: tau, its four terms and the effort limits over time.
 
     Long inputs are drawn as each line's minimum and maximum per bucket of samples (about
-    two per pixel column), which keeps every peak. The image is written to a temporary
-    sibling and renamed, so a failure leaves nothing behind.
+    two per pixel column), which keeps every peak. The image is written whole or not at all
+    (:func:`inverse_dynamics.offline.outputs.write_output`).
 
     :param path: the image file.
     :param image_format: its format (``png``, ``svg``, ...).
@@ -283,7 +281,7 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
     figure.suptitle(title, fontsize=11)
     figure.legend(handles=handles, loc='outside lower center', ncols=len(handles),
                   frameon=False, fontsize=9)
-    _write_atomically(path, lambda temporary: _save(figure, temporary, image_format))
+    write_output(path, lambda temporary: _save(figure, temporary, image_format))
 
 
 def _save(figure, path: str, image_format: str) -> None:
@@ -297,28 +295,6 @@ def _save(figure, path: str, image_format: str) -> None:
     figure.canvas.draw()
     image = Image.fromarray(np.asarray(figure.canvas.buffer_rgba())).convert('RGB')
     image.quantize(256, dither=Image.Dither.NONE).save(path, format='PNG', optimize=True)
-
-
-def _write_atomically(path: str, write) -> None:
-    directory, base = os.path.split(os.path.abspath(path))
-    temporary = os.path.join(directory, f'.{base}.{uuid.uuid4().hex[:12]}.tmp')
-    try:
-        write(temporary)
-        os.replace(temporary, path)
-    except OSError as error:
-        _remove_quietly(temporary)
-        raise ConfigError(f'{os.path.abspath(path)}: cannot write: '
-                          f'{error.strerror or error}') from error
-    except BaseException:
-        _remove_quietly(temporary)
-        raise
-
-
-def _remove_quietly(path: str) -> None:
-    try:
-        os.remove(path)
-    except FileNotFoundError:
-        pass
 
 
 def _compile_summary() -> None:

@@ -22,6 +22,8 @@ for any number of them (rclpy's ``_populate_node_parameters_from_rcl_params``). 
 the robot model (:mod:`inverse_dynamics.mathematics.model`), the node's options
 (:mod:`inverse_dynamics.node.options`) and ROS's own parameters; this module tells them apart, so
 that the node, the command-line tools and :func:`load_model` read one file the same way.
+:func:`format_parameter_file` makes the text of a file that these read back exactly (the tools
+write it with :func:`inverse_dynamics.offline.outputs.write_text_file`).
 Never imports ROS: rcl reads the file for the node, this module for everyone else, and checks
 it before rcl does so that mistakes get a message that says what to do.
 """
@@ -471,28 +473,3 @@ def format_parameter_file(parameters: Mapping, comments=(),
     lines.append('  ros__parameters:')
     lines.extend(_yaml_lines(parameters, 4))
     return '\n'.join(lines) + '\n'
-
-
-def write_text_file(path, text: str):
-    """
-    Write ``text`` to ``path`` through a temporary file and a rename: never half a file.
-
-    :param path: the file to write.
-    :param text: its content.
-    :raises ConfigError: with the full path and the reason when it cannot be written.
-    """
-    target = os.path.abspath(os.fspath(path))
-    temporary = f'{target}.tmp{os.getpid()}'
-    try:
-        with open(temporary, 'w', encoding='utf-8') as stream:
-            stream.write(text)
-        os.replace(temporary, target)
-    except OSError as error:
-        try:
-            os.remove(temporary)
-        except OSError:
-            pass  # it was never created
-        reason = error.strerror or str(error)
-        if not os.path.isdir(os.path.dirname(target)):
-            reason = f'the directory {os.path.dirname(target)} does not exist'
-        raise ConfigError(f'{target}: cannot write: {reason}') from error

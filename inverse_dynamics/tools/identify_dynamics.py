@@ -32,7 +32,6 @@ imports ROS; scipy (and matplotlib for ``--plot``) are imported when needed.
 
 import argparse
 import math
-import os
 import sys
 from xml.etree import ElementTree
 
@@ -42,16 +41,14 @@ from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
 from inverse_dynamics.offline.identification import (
     format_combination, GROUPS, identify, MIN_SAMPLES, parse_groups, regression_data, rms_errors)
+from inverse_dynamics.offline.outputs import Outputs, plot_format, write_output, write_text_file
 from inverse_dynamics.offline.recording import complete, read_recording
-from inverse_dynamics.robot_files.params_file import (
-    format_parameter_file, load_model, write_text_file)
+from inverse_dynamics.robot_files.params_file import format_parameter_file, load_model
 from inverse_dynamics.tools.cli import ArgumentParser, fail, join_negative_values
 import numpy as np
 
 PROGRAM = 'identify_dynamics'
 VALIDATION_SHARE = 0.2  # held out at the end of INPUT when no --validation is given
-MATPLOTLIB_HINT = ('--plot needs matplotlib: pip install matplotlib (or run make in the '
-                   'inverse_dynamics repository)')
 CHANGES_SHOWN = 8
 
 
@@ -115,11 +112,23 @@ def main(argv=None) -> int:
         parser.error('give INPUT (a recording to identify from), or --excite OUT.csv')
     try:
         model = load_model(args.params_file)
-        if args.excite is not None:
-            return _excite(args, model)
-        return _identify(args, model)
+        with Outputs() as outputs:  # checked now, written all or none at the end
+            if args.excite is not None:
+                outputs.add(args.excite, '--excite')
+                written = _excite(args, model)
+            else:
+                if args.plot is not None:
+                    plot_format(args.plot)
+                for option in ('output', 'plot'):
+                    if getattr(args, option) is not None:
+                        outputs.add(getattr(args, option), f'--{option}')
+                written = _identify(args, model)
+            outputs.commit()
     except ConfigError as error:
         return fail(PROGRAM, error)
+    for line in written:
+        print(line)
+    return 0
 
 
 def _compile():
@@ -150,7 +159,8 @@ def _recording(path, model: RobotModel, topic: str):
     return (recording, *(np.ascontiguousarray(values) for values in arrays))
 
 
-def _identify(args, model: RobotModel) -> int:
+def _identify(args, model: RobotModel):
+    """Fit, print the report and write the outputs; return the lines that say what was written."""
     groups = parse_groups(args.identify)
     free_count = sum(_group_size(model, group) for group in groups)
     recording, q, qd, qdd, tau = _recording(args.input, model, args.topic)
@@ -184,16 +194,17 @@ def _identify(args, model: RobotModel) -> int:
         ('identified', 'validation'): rms_errors(result.model, *validation),
         ('least squares', 'validation'): validation_data.rms_errors(result.least_squares),
     }
-    lines = _report(args, model, recording, fitted, validation_text, result, errors)
-    print('\n'.join(lines))
+    print('\n'.join(_report(args, model, recording, fitted, validation_text, result, errors)),
+          flush=True)
+    written = []
     if args.output is not None:
         write_text_file(args.output, _robot_file(args, model, recording, fitted,
                                                  validation_text, result, errors))
-        print(f'wrote {args.output}')
+        written.append(f'wrote {args.output}')
     if args.plot is not None:
         _plot(args.plot, model, result.model, validation, errors)
-        print(f'wrote {args.plot}')
-    return 0
+        written.append(f'wrote {args.plot}')
+    return written
 
 
 def _group_size(model: RobotModel, group: str) -> int:
@@ -321,12 +332,9 @@ def _robot_file(args, model, recording, fitted, validation_text, result, errors)
 
 
 def _plot(path, prior, identified, validation, errors):
-    try:
-        import matplotlib
-        matplotlib.use('Agg')
-        from matplotlib import pyplot
-    except ImportError as error:
-        raise ConfigError(MATPLOTLIB_HINT) from error
+    import matplotlib  # there: plot_format checked it before the fit
+    matplotlib.use('Agg')
+    from matplotlib import pyplot
     q, qd, qdd, tau = validation
     predictions = {'prior': dynamics.inverse_dynamics_batch(prior, q, qd, qdd),
                    'identified': dynamics.inverse_dynamics_batch(identified, q, qd, qdd)}
@@ -346,16 +354,15 @@ def _plot(path, prior, identified, validation, errors):
     figure.suptitle('Measured and predicted efforts on the validation data')
     figure.tight_layout()
     try:
-        figure.savefig(path, dpi=80)
-    except OSError as error:
-        raise ConfigError(f'{os.path.abspath(path)}: cannot write: {error.strerror}') from error
+        write_output(path, lambda temporary: figure.savefig(temporary, dpi=80))
     finally:
         pyplot.close(figure)
 
 
 # --- Excitation ---------------------------------------------------------------------------
 
-def _excite(args, model: RobotModel) -> int:
+def _excite(args, model: RobotModel):
+    """Write the excitation and print its summary; return the line that says what was written."""
     if not (math.isfinite(args.duration) and args.duration > 0.0):
         raise ConfigError(f'--duration: must be > 0 [s], got {args.duration!r}')
     if not (math.isfinite(args.rate) and args.rate > 0.0):
@@ -389,10 +396,9 @@ def _excite(args, model: RobotModel) -> int:
         columns.update((f'{kind}.{name}', values[:, index])
                        for index, name in enumerate(model.joint_names))
     write_csv(args.excite, excitation.time, columns, header_comments=[lines[0], lines[1]])
-    print('\n'.join(lines))
-    print(f'wrote {args.excite} ({len(excitation.time)} samples, {args.duration:g} s at '
-          f'{args.rate:g} Hz)')
-    return 0
+    print('\n'.join(lines), flush=True)
+    return [f'wrote {args.excite} ({len(excitation.time)} samples, {args.duration:g} s at '
+            f'{args.rate:g} Hz)']
 
 
 def _parse_limits(text: str, model: RobotModel):

@@ -47,6 +47,7 @@ from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESS
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings
 from inverse_dynamics.offline.bags import ROSBAGS_HINT, write_joint_state_bag
 from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.outputs import Outputs, plot_format
 from inverse_dynamics.offline.profiles import (
     _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_terms,
     describe_time, Exceedance, exceedances, plot_profile, ProfileSummary, summarize, TERMS)
@@ -59,8 +60,6 @@ import numpy as np
 PROGRAM = 'torque_profile'
 EXIT_LIMIT_EXCEEDED = 3
 OUTPUT_TOPIC = '/joint_torques'
-MATPLOTLIB_HINT = ('plotting needs the Python package matplotlib: pip install matplotlib (or '
-                   'run make in the inverse_dynamics repository)')
 PROGRESS_SAMPLES = 20_000  # longer inputs show a progress bar (on a terminal)
 _STAMP_LIMIT_NS = 2 ** 31 * 1_000_000_000  # builtin_interfaces/Time.sec is an int32
 
@@ -170,48 +169,20 @@ def _check_finite(recording, values, what: str) -> None:
                       f'{float(values[row, joint])!r}')
 
 
-def _check_output_directory(option: str, path: str) -> None:
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise ConfigError(f'{option}: {os.path.abspath(path)}: no such directory {directory}')
-
-
-def _plot_format(path: str) -> str:
-    """Return the image format of ``path``'s suffix, or raise ConfigError."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    supported = FigureCanvasAgg(Figure()).get_supported_filetypes()
-    suffix = os.path.splitext(path)[1].lower().lstrip('.')
-    if suffix not in supported:
-        known = ', '.join(f'.{name}' for name in sorted(supported))
-        got = f'.{suffix}' if suffix else 'no suffix'
-        raise ConfigError(f'--plot: {path}: the suffix chooses the image format, got {got}; '
-                          f'use one of {known}')
-    return suffix
-
-
-def _check_outputs(args) -> Optional[str]:
-    """Check before any work what can be checked of the outputs; return the plot's format."""
-    for option, path in (('--output', args.output), ('--output-bag', args.output_bag),
-                         ('--plot', args.plot)):
-        if path is not None:
-            _check_output_directory(option, path)
+def _check_outputs(args, outputs: Outputs) -> Optional[str]:
+    """Check every output before any work (and reserve it); return the plot's format."""
+    image_format = None if args.plot is None else plot_format(args.plot)
     if args.output_bag is not None:
         try:
             import rosbags  # noqa: F401 - only whether it is there
         except ImportError as error:
             raise ConfigError(f'--output-bag: {ROSBAGS_HINT}') from error
-        if os.path.lexists(args.output_bag):
-            raise ConfigError(f'--output-bag: {os.path.abspath(args.output_bag)}: exists '
-                              'already; choose a new bag name')
-    if args.plot is None:
-        return None
-    try:
-        import matplotlib  # noqa: F401 - only whether it is there
-    except ImportError as error:
-        raise ConfigError(f'--plot: {MATPLOTLIB_HINT}') from error
-    return _plot_format(args.plot)
+    for option, path, directory in (('--output', args.output, False),
+                                    ('--output-bag', args.output_bag, True),
+                                    ('--plot', args.plot, False)):
+        if path is not None:
+            outputs.add(path, option, directory)
+    return image_format
 
 
 # --- Outputs --------------------------------------------------------------------------------
@@ -323,7 +294,25 @@ def _run(args, progress: Progress) -> int:
     if args.check_limits and not np.isfinite(model.effort_limits).any():
         raise ConfigError(f'--check-limits: {args.params_file} sets no effort_limit, so there '
                           'is nothing to check')
-    image_format = _check_outputs(args)
+    with Outputs() as outputs:  # written all or none, at the end
+        image_format = _check_outputs(args, outputs)
+        completed, tau, summary, lines = _work(args, progress, model, image_format)
+        outputs.commit()
+    progress.clear()
+    sys.stdout.write(format_summary(model, summary, lines))
+    sys.stdout.flush()
+    if args.check_limits:
+        found = exceedances(tau, model.effort_limits)
+        for exceedance in found:
+            print(f'{PROGRAM}: {exceedance_line(model, completed, tau, exceedance)}',
+                  file=sys.stderr)
+        if found:
+            return EXIT_LIMIT_EXCEEDED
+    return 0
+
+
+def _work(args, progress: Progress, model, image_format):
+    """Compute the efforts and write the outputs; return what the summary needs."""
     for warning in model_warnings(model):
         print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     if not kernels_cached():
@@ -369,17 +358,7 @@ def _run(args, progress: Progress) -> int:
                  f'{os.path.basename(args.params_file)}')
         step('plotting', lambda: plot_profile(args.plot, image_format, model, completed, tau,
                                               terms, title))
-    progress.clear()
-    sys.stdout.write(format_summary(model, summary, lines))
-    sys.stdout.flush()
-    if args.check_limits:
-        found = exceedances(tau, model.effort_limits)
-        for exceedance in found:
-            print(f'{PROGRAM}: {exceedance_line(model, completed, tau, exceedance)}',
-                  file=sys.stderr)
-        if found:
-            return EXIT_LIMIT_EXCEEDED
-    return 0
+    return completed, tau, summary, lines
 
 
 def _check_stamps(recording) -> None:

@@ -211,8 +211,8 @@ def recordings(tmp_path):
     ('nan', (), 'nan.csv: line 7, column effort.elbow: must be finite, got nan'),
     ('valid', ('--identify', 'inertia,mass'), "--identify: unknown group 'mass'"),
     ('valid', ('--output', '/nonexistent-directory/out.yaml'),
-     '/nonexistent-directory/out.yaml: cannot write: the directory /nonexistent-directory '
-     'does not exist'),
+     '--output: /nonexistent-directory/out.yaml: cannot write: the directory '
+     '/nonexistent-directory does not exist'),
     ('valid', ('--validation', 'missing.csv'), 'missing.csv: no such file or directory'),
 ])
 def test_bad_inputs_give_one_line_and_exit_1(recordings, capsys, kind, options, message):
@@ -282,8 +282,8 @@ sys.exit(main({arguments!r}))
 @pytest.mark.parametrize('module, message', [
     ('scipy', 'the identification needs scipy: pip install scipy (or run make in the '
      'inverse_dynamics repository)'),
-    ('matplotlib', '--plot needs matplotlib: pip install matplotlib (or run make in the '
-     'inverse_dynamics repository)'),
+    ('matplotlib', '--plot: plotting needs the Python package matplotlib: pip install '
+     'matplotlib (or run make in the inverse_dynamics repository)'),
 ])
 def test_a_missing_optional_library_says_what_to_install(planar_run, tmp_path, module,
                                                          message):

@@ -38,10 +38,11 @@ from inverse_dynamics import (
 from inverse_dynamics.mathematics.dynamics import friction_vector
 from inverse_dynamics.offline.bags import ROSBAGS_HINT
 from inverse_dynamics.offline.csv_files import write_csv
+from inverse_dynamics.offline.outputs import MATPLOTLIB_HINT
 from inverse_dynamics.offline.profiles import LIMIT_COLOUR, PLOT_DPI, PLOT_LINES, summarize, TERMS
 from inverse_dynamics.offline.recording import (
     complete, derivative, derivative_error_bound, read_recording)
-from inverse_dynamics.tools.torque_profile import main, MATPLOTLIB_HINT
+from inverse_dynamics.tools.torque_profile import main
 import numpy as np
 import pytest
 import seed_case
@@ -512,8 +513,8 @@ def test_a_failing_plot_write_leaves_nothing(tmp_path):
                              '--plot', str(tmp_path / 'profile.png')], capture_output=True,
                             text=True, timeout=120)
     assert result.returncode == 1
-    assert result.stderr == (f'torque_profile: error: {tmp_path / "profile.png"}: cannot write: '
-                             'File too large\n')
+    assert result.stderr == (f'torque_profile: error: --plot: {tmp_path / "profile.png"}: '
+                             'cannot write: File too large\n')
     assert sorted(entry.name for entry in tmp_path.iterdir()) == ['plan.csv', 'robot.yaml']
 
 
@@ -647,9 +648,11 @@ BAD_INPUTS = [
     ('no limits to check', _ok_csv(), ['--check-limits'],
      r'--check-limits: {robot} sets no effort_limit, so there is nothing to check'),
     ('output bag exists', _ok_csv(), ['--output-bag', '{tmp}'],
-     r'--output-bag: {tmp}: exists already; choose a new bag name'),
+     r'--output-bag: {tmp}: cannot write: it exists already; choose a new name \(a directory '
+     r'is never replaced\)'),
     ('no output directory', _ok_csv(), ['--output', '{tmp}/missing/efforts.csv'],
-     r'--output: {tmp}/missing/efforts\.csv: no such directory {tmp}/missing'),
+     r'--output: {tmp}/missing/efforts\.csv: cannot write: the directory {tmp}/missing does not '
+     r'exist'),
     ('plot format', _ok_csv(), ['--plot', '{tmp}/profile.png.bak'],
      r'--plot: {tmp}/profile\.png\.bak: the suffix chooses the image format, got \.bak; use '
      r'one of \.avif, .*\.png, .*\.svg'),

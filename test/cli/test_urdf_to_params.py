@@ -237,6 +237,6 @@ def test_an_output_in_a_missing_directory_names_the_full_path_and_the_reason(tmp
     target = tmp_path / 'no_such_directory' / 'robot.yaml'
     result = run(FIXTURES / 'massless.urdf', '--output', target)
     assert result.returncode == 1
-    assert result.stderr.strip() == (f'urdf_to_params: error: {target}: cannot write: the '
-                                     f'directory {target.parent} does not exist')
+    assert result.stderr.strip() == (f'urdf_to_params: error: --output: {target}: cannot '
+                                     f'write: the directory {target.parent} does not exist')
     assert list(tmp_path.iterdir()) == []

@@ -25,10 +25,10 @@ import subprocess
 import sys
 
 from inverse_dynamics import ConfigError, load_model, model_from_node_parameters
+from inverse_dynamics.offline.outputs import write_text_file
 from inverse_dynamics.robot_files.params_file import (
     format_parameter_file, key_matches_node, key_names_node, load_parameters_file, matching_keys,
-    model_parameters, parameter_file_arguments, parameters_for_node, read_parameters_file,
-    write_text_file)
+    model_parameters, parameter_file_arguments, parameters_for_node, read_parameters_file)
 import pytest
 from support import CONFIG
 import yaml

@@ -743,11 +743,13 @@ def _columns(samples):
 
 def test_write_into_missing_directory_names_the_full_path(tmp_path):
     target = tmp_path / 'missing' / 'out.csv'
-    with pytest.raises(ConfigError, match=rf'^{re.escape(str(target))}: cannot write: No such '
-                                          'file or directory$'):
+    missing = re.escape(str(tmp_path / 'missing'))
+    with pytest.raises(ConfigError, match=rf'^{re.escape(str(target))}: cannot write: the '
+                                          rf'directory {missing} does not exist$'):
         write_csv(target, np.arange(3.0), _columns(3))
     with pytest.raises(ConfigError, match=rf'^{re.escape(str(tmp_path / "missing" / "bag"))}: '
-                                          'cannot write: No such file or directory$'):
+                                          rf'cannot write: the directory {missing} does not '
+                                          'exist$'):
         write_joint_state_bag(tmp_path / 'missing' / 'bag', np.arange(3), JOINTS,
                               np.zeros((3, 3)), None, None)
     assert list(tmp_path.iterdir()) == []
@@ -756,7 +758,7 @@ def test_write_into_missing_directory_names_the_full_path(tmp_path):
 def test_write_csv_over_a_directory_leaves_no_temporary(tmp_path):
     (tmp_path / 'taken').mkdir()
     with pytest.raises(ConfigError, match=rf'^{re.escape(str(tmp_path / "taken"))}: cannot '
-                                          'write: Is a directory$'):
+                                          'write: it is a directory$'):
         write_csv(tmp_path / 'taken', np.arange(3.0), _columns(3))
     assert [entry.name for entry in tmp_path.iterdir()] == ['taken']
 
@@ -771,8 +773,8 @@ def test_write_csv_relative_path_is_reported_in_full(tmp_path, monkeypatch):
 def test_existing_bag_is_not_replaced(tmp_path):
     (tmp_path / 'bag').mkdir()
     (tmp_path / 'bag' / 'keep.txt').write_text('mine')
-    with pytest.raises(ConfigError, match=rf'^{re.escape(str(tmp_path / "bag"))}: exists '
-                                          'already'):
+    with pytest.raises(ConfigError, match=rf'^{re.escape(str(tmp_path / "bag"))}: cannot '
+                                          'write: it exists already; choose a new name'):
         write_joint_state_bag(tmp_path / 'bag', np.arange(3), JOINTS, np.zeros((3, 3)),
                               None, None)
     assert (tmp_path / 'bag' / 'keep.txt').read_text() == 'mine'
