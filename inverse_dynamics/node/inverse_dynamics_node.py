@@ -290,10 +290,10 @@ class InverseDynamicsNode(Node):
         parameters = [Parameter(name, value=value)
                       for name, value in payload_parameters(message).items()]
         result = self.set_parameters_atomically(parameters)
-        kind = 'accepted' if result.successful else 'rejected'
-        self._statistics.payloads[kind] += 1
-        if not result.successful:
-            self._logger.error(f'payload rejected (keeping the previous one): {result.reason}')
+        if result.successful:
+            self._statistics.payloads['accepted'] += 1
+        else:
+            self._error(self._statistics.reject_payload(result.reason))
 
     # Hot path ---------------------------------------------------------------------------------
 
@@ -370,9 +370,10 @@ class InverseDynamicsNode(Node):
 
     def _on_tip_wrench(self, message: WrenchStamped):
         problem = self._wrench.take(self._configuration.model, message, time.monotonic())
-        self._statistics.wrenches['rejected' if problem else 'accepted'] += 1
-        if problem:
-            self._logger.error(f'tip_wrench rejected (keeping the previous one): {problem}')
+        if problem is None:
+            self._statistics.wrenches['accepted'] += 1
+        else:
+            self._error(self._statistics.reject_wrench(problem))
 
     def _check_input(self):
         options = self._configuration.options
@@ -412,6 +413,10 @@ class InverseDynamicsNode(Node):
     def _warn(self, warning: Optional[str]):
         if warning is not None:
             self._logger.warning(warning)
+
+    def _error(self, error: Optional[str]):
+        if error is not None:
+            self._logger.error(error)
 
     # Diagnostics ------------------------------------------------------------------------------
 

@@ -30,7 +30,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence
 from inverse_dynamics.mathematics.differentiation import Differentiator
 from inverse_dynamics.mathematics.dynamics import prepare
 from inverse_dynamics.mathematics.kernels import gather_finite
-from inverse_dynamics.mathematics.model import RobotModel
+from inverse_dynamics.mathematics.model import (
+    check_number, ConfigError, MAGNITUDE_LIMIT, RobotModel)
 from inverse_dynamics.node.options import NODE_OPTIONS
 import numpy as np
 
@@ -58,6 +59,13 @@ TRAJECTORY_DROP_REASONS = (
 )
 RESET_REASONS = ('backwards', 'repeated', 'gap')
 WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
+# The fields of a tip wrench, in the order of TipWrench.wrench. Each must be finite and at most
+# MAGNITUDE_LIMIT [N | N m], the bound of every number of the model: a wrench that large is no
+# command a real arm gets, and within it J^T w stays finite (J's entries are lengths of a
+# chain whose numbers are bounded alike), while 1e308 overflows it and every joint state
+# would be dropped.
+WRENCH_FIELDS = tuple(f'wrench.{part}.{axis}' for part in ('force', 'torque')
+                      for axis in 'xyz')
 # Diagnostics warn when this share of a period's inputs (or more) restarted differentiation.
 RESET_SHARE_WARNING = 0.25
 # Diagnostic levels, as diagnostic_msgs/DiagnosticStatus numbers them.
@@ -295,9 +303,12 @@ class TipWrench:
         if model is None:
             return 'no robot model yet'
         force, torque, frame = message.wrench.force, message.wrench.torque, message.header.frame_id
-        wrench = np.array([force.x, force.y, force.z, torque.x, torque.y, torque.z], dtype=float)
-        if not np.isfinite(wrench).all():
-            return f'non-finite wrench {wrench.tolist()}'
+        values = (force.x, force.y, force.z, torque.x, torque.y, torque.z)
+        try:
+            wrench = np.array([check_number(value, field, limit=MAGNITUDE_LIMIT)
+                               for field, value in zip(WRENCH_FIELDS, values)])
+        except ConfigError as error:
+            return str(error)
         name = frame or model.joint_names[-1]
         found = model.frames.get(name)
         last = model.dof - 1
@@ -342,14 +353,51 @@ class InputWatchdog:
         return True
 
 
+class Throttle:
+    """
+    At most one warning per period: the event that opens a period, with a count of the others.
+
+    The warning of an event is formatted only when it is due: a flood of bad messages at 1 kHz
+    must not pay for text that is then thrown away.
+    """
+
+    def __init__(self, period: float = WARNING_PERIOD):
+        """Start with a warning due at once; ``period`` [s] between two warnings."""
+        self.period = period
+        self._log_after = 0.0  # monotonic time from which the next warning may be logged
+        self._held: Dict[str, int] = {}  # what happened since the last warning, by kind
+
+    def warning(self, kind: str, text) -> Optional[str]:
+        """
+        Count an event of ``kind``; return its warning if one is due, else None.
+
+        :param kind: what happened, as the count of held-back events names it.
+        :param text: a function of no arguments that returns the event's line.
+        :return: the line, with the events held back since the last one, or None.
+        """
+        self._held[kind] = self._held.get(kind, 0) + 1
+        now = time.monotonic()
+        if now < self._log_after:
+            return None
+        self._log_after = now + self.period
+        held, self._held = self._held, {}
+        held[kind] -= 1
+        others = ', '.join(f'{name} {count}' for name, count in held.items() if count)
+        summary = f'; also since the last warning: {others}' if others else ''
+        return f'{text()}{summary} (at most one warning per {self.period:g} s; totals on ' \
+               '/diagnostics)'
+
+
 class Statistics:
     """
     The node's counters across configurations, its warning throttle and diagnostic values.
 
     Totals (:attr:`drops`, :attr:`resets`, :attr:`saturations`, :attr:`received`,
     :attr:`published`) only grow; the diagnostics period restarts at each :meth:`report`. The
-    per-message warnings (drops, stamp faults, saturation) share one throttle: at most one
-    line per :data:`WARNING_PERIOD`, which also counts what was held back since the last one.
+    per-message warnings (drops, stamp faults, saturation) share one :class:`Throttle`: at most
+    one line per :data:`WARNING_PERIOD`, which also counts what was held back since the last
+    one. Rejected payloads and tip wrenches share another, so that a flood of bad joint states
+    cannot hide them, nor they the joint states' warnings.
     """
 
     def __init__(self):
@@ -366,8 +414,8 @@ class Statistics:
         self.received = 0
         self.published = 0
         self.last_drop: Optional[tuple] = None  # (reason, detail) of the latest dropped input
-        self._log_after = 0.0  # monotonic time from which the next warning may be logged
-        self._held: Dict[str, int] = {}  # what happened since the last warning, by kind
+        self._messages = Throttle()
+        self._commands = Throttle()  # the payload and tip_wrench topics
         self._new_period(time.monotonic())
 
     def _new_period(self, now: float):
@@ -376,23 +424,20 @@ class Statistics:
                        'drop_reasons': {}, 'last_drop': ''}
 
     def _warning(self, kind: str, text) -> Optional[str]:
-        """
-        Count an event of ``kind``; return its warning if one is due, else None.
+        """Count a per-message event of ``kind``; return its warning if one is due."""
+        return self._messages.warning(kind, text)
 
-        Throttled here, before the text is formatted: a flood of bad or saturated messages at
-        1 kHz must not pay for text that is then thrown away.
-        """
-        self._held[kind] = self._held.get(kind, 0) + 1
-        now = time.monotonic()
-        if now < self._log_after:
-            return None
-        self._log_after = now + WARNING_PERIOD
-        held, self._held = self._held, {}
-        held[kind] -= 1
-        others = ', '.join(f'{name} {count}' for name, count in held.items() if count)
-        summary = f'; also since the last warning: {others}' if others else ''
-        return f'{text()}{summary} (at most one warning per {WARNING_PERIOD:g} s; totals on ' \
-               '/diagnostics)'
+    def reject_payload(self, reason: str) -> Optional[str]:
+        """Count a payload refused on the payload topic; return the error to log, if due."""
+        self.payloads['rejected'] += 1
+        return self._commands.warning('payloads rejected', lambda: (
+            f'payload rejected (keeping the previous one): {reason}'))
+
+    def reject_wrench(self, reason: str) -> Optional[str]:
+        """Count a refused tip wrench; return the error to log, if due."""
+        self.wrenches['rejected'] += 1
+        return self._commands.warning('tip wrenches rejected', lambda: (
+            f'tip_wrench rejected (keeping the previous one): {reason}'))
 
     def received_one(self):
         """Count a received message."""
