@@ -617,6 +617,7 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
         known.update(f'{name}.{key}' for key in _JOINT_KEY_NAMES)
     for key in sorted(flat):
         if key not in known:
+            check_not_below(key, known, source)
             expected = _map_expected(key, names)
             if expected:
                 raise ConfigError(f'{source}: {key}: must be a map of {expected}, got '
@@ -647,6 +648,22 @@ def model_from_parameters(parameters: Mapping[str, Any], source: str = '<paramet
     model = make_model(joints, flat.get('gravity', DEFAULT_GRAVITY), source,
                        planar_inertias=flat.get('planar_inertias', False))
     return with_payload(model, payload_from_parameters(model, flat, source))
+
+
+def check_not_below(key: str, names, source: str) -> None:
+    """
+    Raise ConfigError if ``key`` lies below a parameter of ``names`` (a map put for a value).
+
+    :param key: a flat parameter name that is not one of ``names``.
+    :param names: the known parameter names.
+    :param source: what to call the parameters in error messages.
+    """
+    parts = key.split('.')
+    for end in range(1, len(parts)):
+        head = '.'.join(parts[:end])
+        if head in names:
+            raise ConfigError(f'{source}: {head}: must be a single value, not a map (got '
+                              f'{key})')
 
 
 def _map_expected(key: str, names) -> str:

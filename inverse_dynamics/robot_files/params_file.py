@@ -37,8 +37,8 @@ import textwrap
 from typing import Any, Dict, Iterable, List, Mapping, Tuple
 
 from inverse_dynamics.mathematics.model import (
-    check_joint_names, ConfigError, flatten_parameters, model_from_parameters, RESERVED_NAMES,
-    RobotModel)
+    check_joint_names, check_not_below, ConfigError, flatten_parameters, model_from_parameters,
+    RESERVED_NAMES, RobotModel)
 from inverse_dynamics.node.options import NODE_OPTION_NAMES, NODE_OPTIONS
 import yaml
 
@@ -55,6 +55,7 @@ ROS_PARAMETER_PREFIXES = ('qos_overrides.',)
 NODE_RESERVED_NAMES = (RESERVED_NAMES | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
                        | {prefix.rstrip('.') for prefix in ROS_PARAMETER_PREFIXES})
 _TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*\Z')
+_OTHER_NAMES = NODE_OPTION_NAMES | ROS_PARAMETER_NAMES  # the single values besides the model
 
 
 # Node keys ------------------------------------------------------------------------------------
@@ -299,6 +300,8 @@ def model_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'
         a node parameter.
     """
     flat = flatten_parameters(parameters)
+    for name in flat:
+        check_not_below(name, _OTHER_NAMES, source)
     for name in check_joint_names(flat.get('joints'), f'{source}: joints'):
         if name in NODE_RESERVED_NAMES:
             raise ConfigError(f'{source}: joints: {name!r} is a reserved parameter name')
