@@ -114,7 +114,8 @@ def test_the_tip_wrench_frames_and_its_expiry():
     assert wrench.take(MODEL, wrench_message(values), 11.0) is None and wrench.in_tip_axes
     assert 'neither fixed to the last link nor to the base' in wrench.take(
         MODEL, wrench_message(values, 'joint3'), 12.0)
-    assert 'non-finite' in wrench.take(MODEL, wrench_message([math.inf] + values[1:]), 12.0)
+    assert wrench.take(MODEL, wrench_message([math.inf] + values[1:]), 12.0) == \
+        'wrench.force.x: must be finite, got inf'
     assert wrench.take(None, wrench_message(values), 12.0) == 'no robot model yet'
     np.testing.assert_allclose(wrench.wrench, values)  # the refusals kept the last one
     assert wrench_efforts(MODEL, Q, wrench.wrench, 'tip').shape == (6,)
