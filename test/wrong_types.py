@@ -58,7 +58,7 @@ NUMBER, LIMITLESS, VECTOR, JOINTS, JOINT_TYPE, FRAME, MAP = (
     'number', 'limitless number', 'vector', 'joints', 'joint type', 'frame', 'map')
 OPTION_FLOAT, OPTION_BOOL, OPTION_CHOICE, OPTION_STRING = (
     'option float', 'option bool', 'option choice', 'option string')
-ROS_BOOL, QOS_COUNT, QOS_NAME = 'ros bool', 'qos count', 'qos name'
+MODEL_BOOL, ROS_BOOL, QOS_COUNT, QOS_NAME = 'model bool', 'ros bool', 'qos count', 'qos name'
 
 _SCALARS_FOR_A_LIST = [('integer', 6), ('negative', -1), ('float', 6.5), ('true', True),
                        ('string', 'abc'), ('nan', NAN), ('huge', 1e308), ('beyond', BEYOND)]
@@ -93,6 +93,8 @@ WRONG = {
                     ('list', ['zero'])],
     OPTION_STRING: [('integer', 6), ('true', True), ('nan', NAN), *_NOTHING, ('list', ['a'])],
     ROS_BOOL: [('integer', 6), ('float', 1.0), ('string', 'abc'), *_NOTHING, ('list', [True])],
+    MODEL_BOOL: [('integer', 1), ('float', 1.0), ('string', 'abc'), ('quoted true', 'true'),
+                 *_NOTHING, ('list', [True])],
     QOS_COUNT: [('string', 'abc'), ('negative', -5), ('float', 1.5), ('true', True),
                 ('null', None), ('list', [10])],
     QOS_NAME: [('integer', 6), ('string', 'sometimes'), ('true', True), ('null', None),
@@ -115,7 +117,7 @@ _JOINT_KEYS = [('type', JOINT_TYPE), ('axis', VECTOR), ('origin_xyz', VECTOR),
                ('friction.coulomb', NUMBER), ('friction.smoothing_velocity', NUMBER)]
 QOS = 'qos_overrides./joint_states.subscription'
 KEYS = [
-    ('joints', JOINTS), ('gravity', VECTOR), ('shoulder', MAP),
+    ('joints', JOINTS), ('gravity', VECTOR), ('planar_inertias', MODEL_BOOL), ('shoulder', MAP),
     *((f'shoulder.{key}', kind) for key, kind in _JOINT_KEYS),
     ('elbow.mass', NUMBER), ('elbow.origin_xyz', VECTOR),
     ('payload', MAP), ('payload.mass', NUMBER), ('payload.com', VECTOR),
@@ -129,8 +131,8 @@ KEYS = [
 KIND = dict(KEYS)
 FILE_CASES = [(key, label, value) for key, kind in KEYS for label, value in WRONG[kind]]
 # What a live change cannot carry: maps and the parameters that are not declared as such.
-_LIVE_KINDS = (NUMBER, LIMITLESS, VECTOR, JOINT_TYPE, FRAME, OPTION_FLOAT, OPTION_BOOL,
-               OPTION_CHOICE, OPTION_STRING)
+_LIVE_KINDS = (NUMBER, LIMITLESS, VECTOR, JOINT_TYPE, FRAME, MODEL_BOOL, OPTION_FLOAT,
+               OPTION_BOOL, OPTION_CHOICE, OPTION_STRING)
 
 
 def _representable(value) -> bool:
