@@ -192,3 +192,17 @@ def test_all_outputs_are_written_when_nothing_fails(tmp_path, capsys):
     assert code == 0, capsys.readouterr().err
     assert {'efforts.csv', 'bag', 'efforts.png'} <= set(os.listdir(tmp_path))
     assert not [name for name in os.listdir(tmp_path) if name.endswith('.tmp')]
+
+
+def test_identify_dynamics_checks_the_plot_format_first(tmp_path, capsys, monkeypatch):
+    # It used to be found by matplotlib's savefig after the fit: a ValueError, a traceback.
+    _no_long_work(monkeypatch, 'identify_dynamics')
+    _motion(tmp_path)
+    target = tmp_path / 'fit.bak'
+    code = identify_dynamics.main(['--params-file', PLANAR, str(tmp_path / 'motion.csv'),
+                                   '--plot', str(target)])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f'identify_dynamics: error: --plot: {target}: the suffix chooses the '
+                          'image format, got .bak; use one of .avif, ')
+    assert err.count('\n') == 1
