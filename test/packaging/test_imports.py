@@ -25,7 +25,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / 'inverse_dynamics'
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'sensor_msgs', 'std_msgs', 'diagnostic_msgs',
                'geometry_msgs', 'trajectory_msgs', 'builtin_interfaces', 'ament_index_python')
 # The subpackages, each listed: a new one must be added here (a test checks the list).
-SUBPACKAGES = ('mathematics', 'robot_files', 'node', 'offline', 'tools')
+SUBPACKAGES = ('mathematics', 'robot_files', 'node', 'offline', 'tools', 'plant')
 # The only modules that import rclpy and message packages: the node's and the harness.
 ROS_MODULES_OF_THE_PACKAGE = ('inverse_dynamics.node.inverse_dynamics_node',
                               'inverse_dynamics.testing')
