@@ -26,7 +26,7 @@ from :mod:`inverse_dynamics.testing`, which needs rclpy, and are imported when f
 
 The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form),
 ``robot_files`` (parameter YAML, URDF), ``node`` (the ROS 2 node), ``offline`` (recordings,
-profiles, identification), ``tools`` (the console tools).
+profiles, identification), ``tools`` (the console tools), ``plant`` (the MuJoCo plant).
 """
 
 import importlib
@@ -84,6 +84,8 @@ _LAZY = {
     'excitation_trajectory': 'inverse_dynamics.offline.excitation',
     'identify': 'inverse_dynamics.offline.identification',
     'regression_data': 'inverse_dynamics.offline.identification',
+    'SimulatedArm': 'inverse_dynamics.plant.arm',
+    'simulation_model': 'inverse_dynamics.plant.mjcf',
     'Probe': 'inverse_dynamics.testing',
     'RosContext': 'inverse_dynamics.testing',
     'running_node': 'inverse_dynamics.testing',
@@ -146,6 +148,8 @@ __all__ = [
     'RobotModel',
     'RosContext',
     'running_node',
+    'SimulatedArm',
+    'simulation_model',
     'start_node',
     'tip_jacobian',
     'torque_regressor',
