@@ -41,6 +41,12 @@ from inverse_dynamics.robot_files.urdf import model_from_urdf
 _DESCRIPTION_MODE_KEYS = frozenset(['gravity'] + [key.name for key in PAYLOAD_KEYS])
 _MODE_INDEPENDENT_KEYS = tuple(key for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS
                                if key.name in _DESCRIPTION_MODE_KEYS)
+MEASURED_ACCELERATION_WARNING = (
+    'command_measured_acceleration is true: effort_commands include M(q) qdd with qdd '
+    'differentiated from the measured velocities. As a command that is positive feedback on '
+    "acceleration: it cancels the arm's inertia, and the loop diverges with a PD around it or "
+    'a plant lighter than the model (doc/physics.md). Use it for monitoring on joint_torques, '
+    'which include it anyway')
 _DESCRIPTIONS = {key.name: key.description for key in TOP_LEVEL_KEYS + JOINT_KEYS + PAYLOAD_KEYS}
 
 
@@ -261,6 +267,12 @@ def change_notes(old: Optional[Configuration], new: Configuration, logged: set):
         if old is None or old.model is None or old.model.joint_names != model.joint_names:
             information.append(f'model from {model.source}: {model.dof} joints '
                                f'({", ".join(model.joint_names)})')
+    options = new.options
+    if (options['command_measured_acceleration'] and options['include_inertia']
+            and options['acceleration_source'] == 'differentiate'
+            and MEASURED_ACCELERATION_WARNING not in logged):
+        logged.add(MEASURED_ACCELERATION_WARNING)
+        warnings.append(MEASURED_ACCELERATION_WARNING)
     if old is not None and old.options['enabled'] != new.options['enabled']:
         information.append('effort output ' + ('enabled' if new.options['enabled'] else
                                                'disabled (enabled is false)'))

@@ -144,7 +144,9 @@ class JointStep:
         :param position: output buffer (float64, ``dof`` long) for the positions used.
         :param velocity: output buffer for the velocities used.
         :param effort: output buffer for the efforts.
-        :param command: a second output buffer for the efforts (``effort_commands``).
+        :param command: a second output buffer for the efforts (``effort_commands``): the
+            same, but without M qdd of a differentiated qdd unless the option
+            ``command_measured_acceleration`` is true.
         :raises ValueError: if a buffer has the wrong size.
         """
         dof = model.dof
@@ -154,6 +156,9 @@ class JointStep:
         self.differentiate_acceleration = (options['acceleration_source'] == 'differentiate'
                                            and options['include_inertia']
                                            and self.velocity_source != 'zero')
+        # effort_commands leave the measured acceleration's M qdd out unless asked: as a
+        # command it is positive feedback on acceleration (see the option's description).
+        self.command_acceleration = options['command_measured_acceleration']
         # Only differentiation needs the header stamps; otherwise they are just copied.
         self.differentiating = (self.velocity_source == 'differentiate'
                                 or self.differentiate_acceleration)
@@ -162,6 +167,7 @@ class JointStep:
         self.include_friction = options['include_friction']
         self.prepared = prepare(model)
         self.clipped = np.zeros(dof, dtype=bool)
+        self.command_clipped = np.zeros(dof, dtype=bool)
         self.zeros = np.zeros(dof)
         self.saturated = None
         self.reset = None
@@ -239,8 +245,24 @@ class JointStep:
                 self.clipped, self.include_gravity)
         if clipped < 0:
             return 'non_finite_effort', f'efforts overflowed: {self.effort.tolist()}'
+        if qdd is self.zeros or self.command_acceleration:
+            np.copyto(self.command, self.effort)
+        else:
+            # The same efforts without M qdd: one more Newton-Euler pass (a microsecond).
+            if wrench is None:
+                command_clipped = self.prepared.saturated_inverse_dynamics(
+                    q, rigid_qd, self.zeros, friction_qd, self.command, self.command_clipped,
+                    self.include_gravity)
+            else:
+                command_clipped = self.prepared.saturated_inverse_dynamics_wrench(
+                    q, rigid_qd, self.zeros, friction_qd, wrench.wrench, wrench.in_tip_axes,
+                    self.command, self.command_clipped, self.include_gravity)
+            if command_clipped < 0:
+                return 'non_finite_effort', f'efforts overflowed: {self.command.tolist()}'
+            if command_clipped > 0:
+                self.clipped |= self.command_clipped
+                clipped += command_clipped
         self.saturated = self.clipped if clipped else None
-        np.copyto(self.command, self.effort)
         if self.differentiating:
             differentiator.commit()
         return None

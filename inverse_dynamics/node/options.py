@@ -124,6 +124,13 @@ NODE_OPTIONS = (
     NodeOption(
         'include_inertia', True, 'Add the inertial term M(q) qdd to the published efforts.'),
     NodeOption(
+        'command_measured_acceleration', False,
+        'Add M(q) qdd with the measured (differentiated) qdd to effort_commands too. Off by '
+        'default, so effort_commands are C qd + g + friction: a command with the measured '
+        "acceleration's M qdd is positive feedback that cancels the arm's inertia, and the loop "
+        'diverges with a PD around it or a plant lighter than the model (doc/physics.md). '
+        'joint_torques include M qdd either way.'),
+    NodeOption(
         'include_coriolis', True,
         'Add the Coriolis and centrifugal term C(q, qd) qd to the published efforts.'),
     NodeOption(

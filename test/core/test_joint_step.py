@@ -20,6 +20,7 @@ buffers as rclpy's messages do; the outputs are compared with the core's functio
 """
 
 import array
+import dataclasses
 from types import SimpleNamespace
 
 from inverse_dynamics import inverse_dynamics, load_model
@@ -206,6 +207,43 @@ def test_sinusoid_with_differentiated_velocity_within_the_bound():
         error = np.abs(efforts - inverse_dynamics(MODEL, q, qd, qdd))
         assert np.all(error <= effort_bound(q, qd, QDD_ERROR_DIFFERENTIATED,
                                             QD_ERROR_DIFFERENTIATED))
+
+
+@pytest.mark.parametrize('fed_back', [False, True], ids=['default', 'asked'])
+def test_commands_leave_the_measured_acceleration_out_unless_asked(fed_back):
+    step, differentiator, (_, _, effort, command) = make_step(
+        command_measured_acceleration=fed_back)
+    assert step.compute(joint_state(stamp_ns=1_000_000_000), differentiator) is None
+    qd2 = QD + 0.01
+    assert step.compute(joint_state(qd=qd2, stamp_ns=1_001_000_000), differentiator) is None
+    qdd = (qd2 - QD) / 0.001
+    np.testing.assert_allclose(effort, inverse_dynamics(MODEL, Q, qd2, qdd), atol=1e-9)
+    expected = inverse_dynamics(MODEL, Q, qd2, qdd if fed_back else 0 * qdd)
+    np.testing.assert_allclose(command, expected, rtol=0, atol=1e-9)
+    if not fed_back:  # the two differ by M qdd, which is not small here
+        assert np.abs(np.array(effort) - np.array(command)).max() > 1.0
+
+
+def test_saturation_of_the_command_alone_is_flagged():
+    # M qdd pulls joint2's effort inside its limit; the command without it is clipped.
+    qdd = np.zeros(6)
+    qdd[1] = -np.sign(inverse_dynamics(MODEL, Q, QD, np.zeros(6))[1]) * 2.0
+    qd2 = QD + qdd * 0.001
+    with_inertia = inverse_dynamics(MODEL, Q, qd2, qdd)[1]
+    without = inverse_dynamics(MODEL, Q, qd2, np.zeros(6))[1]
+    assert abs(with_inertia) < abs(without)
+    bound = (abs(with_inertia) + abs(without)) / 2.0
+    joints = list(MODEL.joints)
+    joints[1] = dataclasses.replace(joints[1], effort_limit=bound)
+    model = dataclasses.replace(MODEL, joints=tuple(joints))
+    buffers = [array.array('d', bytes(8 * 6)) for _ in range(4)]
+    step = JointStep(model, DEFAULTS, *buffers)
+    differentiator = Differentiator(6)
+    assert step.compute(joint_state(stamp_ns=1_000_000_000), differentiator) is None
+    assert step.compute(joint_state(qd=qd2, stamp_ns=1_001_000_000), differentiator) is None
+    assert buffers[2][1] == pytest.approx(with_inertia, abs=1e-9)  # joint_torques: inside
+    assert abs(buffers[3][1]) == pytest.approx(bound, rel=1e-12)  # effort_commands: clipped
+    assert step.saturated is not None and list(np.flatnonzero(step.saturated)) == [1]
 
 
 def test_term_switches_and_zero_velocity_source():

@@ -60,12 +60,18 @@ def seed_parameters(**changes):
     return parameters
 
 
-def assert_answer(answer, expected, q=Q, qd=QD, stamp_ns=None, tolerance=1e-9):
-    """Check a (joint_torques, effort_commands) answer: efforts, state used, names, stamp."""
+def assert_answer(answer, expected, q=Q, qd=QD, stamp_ns=None, tolerance=1e-9, command=None):
+    """
+    Check a (joint_torques, effort_commands) answer: efforts, state used, names, stamp.
+
+    ``command`` is the expected effort_commands when they differ from the efforts: without
+    M qdd of a differentiated qdd, by default (None: equal to ``expected``).
+    """
     torques, commands = answer
     assert tuple(torques.name) == JOINTS
     np.testing.assert_allclose(torques.effort, expected, rtol=0, atol=tolerance)
-    np.testing.assert_allclose(commands.data, expected, rtol=0, atol=tolerance)
+    np.testing.assert_allclose(commands.data, expected if command is None else command, rtol=0,
+                               atol=tolerance)
     np.testing.assert_allclose(torques.position, q, rtol=0, atol=0)
     np.testing.assert_allclose(torques.velocity, qd, rtol=0, atol=0)
     if stamp_ns is not None:

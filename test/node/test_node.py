@@ -19,6 +19,7 @@ import re
 from inverse_dynamics import (
     ConfigError, gravity_vector, inverse_dynamics, mass_and_coriolis, model_from_node_parameters,
     model_to_parameters)
+from inverse_dynamics.node.configuration import MEASURED_ACCELERATION_WARNING
 from inverse_dynamics.testing import TIMEOUT, unique_namespace, wait_for
 from node_support import assert_answer, joint_state, JOINTS, SEED, SEED_MODEL, seed_parameters
 import numpy as np
@@ -52,8 +53,20 @@ def test_differentiated_acceleration_equals_the_core(make_node):
     q2 = Q + 0.001
     second = probe.exchange(joint_state(q=q2, qd=qd2, stamp_ns=2_002_000_000))
     qdd = (qd2 - QD) / 0.002
+    # effort_commands leave the measured acceleration's M qdd out (the safe default).
     assert_answer(second, inverse_dynamics(SEED_MODEL, q2, qd2, qdd), q=q2, qd=qd2,
-                  stamp_ns=2_002_000_000)
+                  stamp_ns=2_002_000_000,
+                  command=inverse_dynamics(SEED_MODEL, q2, qd2, np.zeros(6)))
+
+
+def test_measured_acceleration_in_the_commands_only_when_asked_and_warned_once(make_node):
+    node, probe = make_node(seed_parameters(command_measured_acceleration=True))
+    probe.connect(joint_state(stamp_ns=2_000_000_000))
+    qd2 = QD + np.array([0.004, -0.002, 0.01, 0.02, -0.03, 0.006])
+    second = probe.exchange(joint_state(qd=qd2, stamp_ns=2_002_000_000))
+    expected = inverse_dynamics(SEED_MODEL, Q, qd2, (qd2 - QD) / 0.002)
+    assert_answer(second, expected, qd=qd2, command=expected)
+    assert MEASURED_ACCELERATION_WARNING in node._logged_warnings
 
 
 def test_best_effort_publisher_is_answered(make_node):
@@ -150,7 +163,7 @@ def test_bad_message_is_dropped_and_counted(make_node, case):
     answer = probe.exchange(joint_state(qd=qd, stamp_ns=3_002_000_000))
     assert probe.counts() == (published[0] + 1, published[1] + 1)
     assert_answer(answer, inverse_dynamics(SEED_MODEL, Q, qd, (qd - QD) / 0.002), qd=qd,
-                  stamp_ns=3_002_000_000)
+                  stamp_ns=3_002_000_000, command=inverse_dynamics(SEED_MODEL, Q, qd, 0 * Q))
 
 
 def test_non_finite_values_of_unrelated_joints_are_ignored(make_node):
@@ -263,7 +276,9 @@ def test_term_switches(make_node):
         stamp += 1_000_000_000
         expected = inverse_dynamics(SEED_MODEL, Q, qd2 if coriolis_term else np.zeros(6),
                                     qdd if inertia else np.zeros(6), include_gravity=gravity)
-        assert_answer(answer, expected, qd=qd2)
+        command = inverse_dynamics(SEED_MODEL, Q, qd2 if coriolis_term else np.zeros(6),
+                                   np.zeros(6), include_gravity=gravity)
+        assert_answer(answer, expected, qd=qd2, command=command)
         if (inertia, coriolis_term, gravity) == (False, False, True):
             np.testing.assert_allclose(answer[0].effort, gravity_vector(SEED_MODEL, Q),
                                        rtol=0, atol=1e-9)
@@ -502,7 +517,8 @@ def test_a_10_hz_source_with_jittered_stamps_is_differentiated(make_node):
         qdd = (velocities[k] - velocities[k - 1]) / ((stamps[k] - stamps[k - 1]) * 1e-9)
         assert np.abs(qdd).max() > 0.05
         assert_answer(answers[k], inverse_dynamics(SEED_MODEL, Q, velocities[k], qdd),
-                      qd=velocities[k])
+                      qd=velocities[k],
+                      command=inverse_dynamics(SEED_MODEL, Q, velocities[k], 0 * qdd))
     assert dict(node.statistics.resets) == {'backwards': 0, 'repeated': 0, 'gap': 0}
 
 

@@ -134,7 +134,8 @@ def test_friction_and_armature_are_live_parameters(make_node):
     qd2 = QD + 0.01
     answer = probe.exchange(joint_state(qd=qd2, stamp_ns=10**9 + 2_000_000))
     model = model_from_node_parameters(seed_parameters(**changes))
-    assert_answer(answer, inverse_dynamics(model, Q, qd2, (qd2 - QD) / 0.002), qd=qd2)
+    assert_answer(answer, inverse_dynamics(model, Q, qd2, (qd2 - QD) / 0.002), qd=qd2,
+                  command=inverse_dynamics(model, Q, qd2, np.zeros(6)))
     # include_friction switches the friction term off exactly.
     assert node.set_parameters([Parameter('include_friction', value=False)])[0].successful
     answer = probe.exchange(joint_state(qd=qd2, stamp_ns=10**9 + 4_000_000))
