@@ -40,7 +40,7 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from inverse_dynamics.mathematics.dynamics import prepare
-from inverse_dynamics.mathematics.model import ConfigError, RobotModel
+from inverse_dynamics.mathematics.model import ConfigError, MAGNITUDE_LIMIT, RobotModel
 from inverse_dynamics.plant.mjcf import DEFAULT_TIMESTEP, simulation_model
 import numpy as np
 
@@ -217,8 +217,11 @@ class SimulatedArm:
         if effort is None:
             self._applied[:] = 0.0
         else:
-            np.clip(self._vector(effort, 'effort'), -self._limits, self._limits,
-                    out=self._applied)
+            effort = self._vector(effort, 'effort')
+            if np.abs(effort).max() > MAGNITUDE_LIMIT:  # MuJoCo would zero it with a warning
+                raise ValueError(f'effort: must be at most {MAGNITUDE_LIMIT:.0e} in magnitude, '
+                                 f'got {effort.tolist()}')
+            np.clip(effort, -self._limits, self._limits, out=self._applied)
         data.ctrl[:] = self._applied
         if self._friction:
             self._prepared.friction_into(data.qvel, self._friction_effort)
@@ -245,7 +248,8 @@ class SimulatedArm:
 
         :param effort: joint efforts [N m | N], model order (None: zero).
         :return: the applied efforts (saturated at the effort limits).
-        :raises ValueError: if ``effort`` has the wrong length or a non-finite value.
+        :raises ValueError: if ``effort`` has the wrong length, a non-finite value or one
+            beyond 1e9.
         :raises UnstableSimulation: if the state became non-finite or huge (the arm diverged);
             :meth:`set_state` makes it usable again.
         """

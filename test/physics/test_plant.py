@@ -274,6 +274,8 @@ BAD_ARGUMENTS = [
     (lambda: SimulatedArm(seed_model()).step([1.0] * 7), ValueError, 'effort: expected 6'),
     (lambda: SimulatedArm(seed_model()).step([float('nan')] * 6),
      ValueError, 'effort: must be finite'),
+    (lambda: SimulatedArm(seed_model()).step([0.0] * 5 + [-2e9]),
+     ValueError, 'effort: must be at most 1e+09 in magnitude'),
     (lambda: SimulatedArm(seed_model()).set_state(Q0, [0.0, 1.0]),
      ValueError, 'velocity: expected 6'),
     (lambda: SimulatedArm(seed_model()).set_wrench('tool0', (1, 0, 0)),
