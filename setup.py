@@ -43,6 +43,7 @@ setup(
     entry_points={
         'console_scripts': [
             'inverse_dynamics_node = inverse_dynamics.tools.cli:node_main',
+            'simulate_arm = inverse_dynamics.tools.cli:simulate_arm_main',
             'compute_torques = inverse_dynamics.tools.compute_torques:main',
             'urdf_to_params = inverse_dynamics.tools.urdf_to_params:main',
             'torque_profile = inverse_dynamics.tools.torque_profile:main',

@@ -28,6 +28,7 @@ ROS_MODULES = ('rclpy', 'rcl_interfaces', 'sensor_msgs', 'std_msgs', 'diagnostic
 SUBPACKAGES = ('mathematics', 'robot_files', 'node', 'offline', 'tools', 'plant')
 # The only modules that import rclpy and message packages: the node's and the harness.
 ROS_MODULES_OF_THE_PACKAGE = ('inverse_dynamics.node.inverse_dynamics_node',
+                              'inverse_dynamics.node.simulate_arm_node',
                               'inverse_dynamics.testing')
 # Run with every ROS package unimportable, as in a plain virtual environment without them.
 BLOCKED = f"""

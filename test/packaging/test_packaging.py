@@ -39,7 +39,7 @@ pytestmark = pytest.mark.dds
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'inverse_dynamics'
 EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params', 'torque_profile',
-               'identify_dynamics')
+               'identify_dynamics', 'simulate_arm')
 SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
 SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
