@@ -37,17 +37,28 @@ everything down cleanly. DDS stays on this machine: unless the environment says 
 ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set to ``LOCALHOST`` before the context starts, and the
 domain id is ``ROS_DOMAIN_ID`` or one derived from the process id. With the node's subpackage
 (:mod:`inverse_dynamics.node`), the only part of the package that imports rclpy.
+
+Closed loops with the simulated arm: :func:`closed_loop` runs ``simulate_arm`` and the node as
+processes (:class:`RosProcess`) in one namespace, where the node's efforts drive the arm;
+:class:`JointStateRecorder` keeps the arm's joint states for the test, and an
+:class:`EffortController` puts the test's own control law in the loop (see
+:func:`closed_loop` for an example).
 """
 
 from contextlib import contextmanager
 import itertools
 import os
+import signal
+import subprocess
+import sys
+import tempfile
 import threading
 import time
-from typing import Any, Mapping, Optional
+from typing import Any, Dict, Mapping, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
+import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -368,4 +379,298 @@ def running_node(parameters: Optional[Mapping[str, Any]] = None, *,
             probe.destroy()
         if node is not None:
             ros.remove(node)
+        ros.close()
+
+
+# Closed loops: the package's programs as processes, the arm's joint states, a controller ------
+
+PROGRAMS = {
+    'inverse_dynamics_node': 'inverse_dynamics.node.inverse_dynamics_node',
+    'simulate_arm': 'inverse_dynamics.node.simulate_arm_node',
+}
+
+
+def parameter_arguments(parameters: Optional[Mapping[str, Any]]) -> list:
+    """
+    Return ``-p name:=value`` ROS arguments for flat parameter values.
+
+    :param parameters: name -> bool, number, string or list of numbers.
+    :return: the arguments, in order.
+    """
+    arguments = []
+    for name, value in (parameters or {}).items():
+        if isinstance(value, bool):
+            text = 'true' if value else 'false'
+        elif isinstance(value, (list, tuple)):
+            text = '[' + ','.join(repr(float(item)) for item in value) + ']'
+        elif isinstance(value, float):
+            text = repr(value)
+        else:
+            text = str(value)
+        arguments += ['-p', f'{name}:={text}']
+    return arguments
+
+
+class RosProcess:
+    """
+    One of this package's ROS 2 programs in a subprocess, in a namespace, its output in a file.
+
+    DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` unless the
+    environment says otherwise) on the domain of :func:`default_domain_id`.
+    """
+
+    def __init__(self, program: str, *ros_arguments, namespace: Optional[str] = None,
+                 domain_id: Optional[int] = None):
+        """
+        Start ``program`` (``simulate_arm`` or ``inverse_dynamics_node``).
+
+        :param program: one of :data:`PROGRAMS`.
+        :param ros_arguments: what follows ``--ros-args`` (``--params-file F``, ``-p x:=1``).
+        :param namespace: its namespace (default: :func:`unique_namespace`).
+        :param domain_id: the DDS domain (default: :func:`default_domain_id`).
+        """
+        if program not in PROGRAMS:
+            raise ValueError(f'program: must be one of {", ".join(PROGRAMS)}, got {program!r}')
+        self.program = program
+        self.namespace = namespace or unique_namespace(program)
+        environment = dict(os.environ)
+        environment.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        environment['ROS_DOMAIN_ID'] = str(default_domain_id() if domain_id is None
+                                           else domain_id)
+        environment['PYTHONUNBUFFERED'] = '1'
+        self._log = tempfile.TemporaryFile('w+')
+        self.process = subprocess.Popen(
+            [sys.executable, '-m', PROGRAMS[program], '--ros-args', '-r',
+             f'__ns:={self.namespace}', *ros_arguments],
+            stdout=self._log, stderr=subprocess.STDOUT, env=environment, text=True)
+
+    @property
+    def output(self) -> str:
+        """Return what the program printed so far (stdout and stderr)."""
+        self._log.flush()
+        self._log.seek(0)
+        return self._log.read()
+
+    def stop(self, timeout: float = TIMEOUT) -> int:
+        """Stop the program with SIGINT (SIGKILL after ``timeout`` [s]); return its exit code."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait(timeout)
+        return self.process.returncode
+
+
+class JointStateRecorder:
+    """Keep the ``joint_states`` of a namespace: stamps, positions, velocities, efforts."""
+
+    def __init__(self, ros: RosContext, namespace: str = '', topic: str = 'joint_states'):
+        """
+        Subscribe (reliable, 1000 deep) in ``namespace`` with ``ros``.
+
+        :param ros: the context to live in.
+        :param namespace: the namespace of the publisher ('' for none).
+        :param topic: the topic, relative to the namespace.
+        """
+        self._ros = ros
+        self.node = Node('joint_state_recorder', namespace=namespace or None,
+                         context=ros.context, start_parameter_services=False)
+        self.lock = threading.Condition()
+        self._rows = []
+        self.node.create_subscription(JointState, topic, self._keep, QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+        ros.add(self.node)
+
+    def _keep(self, message: JointState):
+        stamp = message.header.stamp
+        row = (stamp.sec * 1_000_000_000 + stamp.nanosec, tuple(message.position),
+               tuple(message.velocity), tuple(message.effort))
+        with self.lock:
+            self._rows.append(row)
+            self.lock.notify_all()
+
+    def __len__(self) -> int:
+        """Return how many messages arrived."""
+        with self.lock:
+            return len(self._rows)
+
+    def wait_for(self, predicate, timeout: float = TIMEOUT) -> bool:
+        """Wait until ``predicate(recorder)`` is true; return whether it became true in time."""
+        with self.lock:
+            return self.lock.wait_for(lambda: predicate(self), timeout)
+
+    def wait_released(self, timeout: float = TIMEOUT) -> int:
+        """
+        Wait for the first message with a non-zero effort (simulate_arm's brakes released).
+
+        :return: its index.
+        :raises AssertionError: if none arrives in time.
+        """
+        def released(recorder):
+            return recorder._first_effort() is not None
+        assert self.wait_for(released, timeout), 'the arm was never driven (no non-zero effort)'
+        return self._first_effort()
+
+    def _first_effort(self) -> Optional[int]:
+        for index, (_, _, _, effort) in enumerate(self._rows):
+            if any(effort):
+                return index
+        return None
+
+    def wait_seconds(self, start: int, seconds: float, timeout: float = TIMEOUT) -> bool:
+        """Wait until the stamps reach ``seconds`` [s] past message ``start``'s."""
+        with self.lock:
+            first = self._rows[start][0]
+        return self.wait_for(lambda recorder: recorder._rows[-1][0] - first
+                             >= seconds * 1e9, timeout + seconds)
+
+    def samples(self, start: int = 0, seconds: Optional[float] = None) -> Dict[str, np.ndarray]:
+        """
+        Return the messages from index ``start`` on as arrays.
+
+        :param start: the first message.
+        :param seconds: keep only those within this time [s] of the first one (None: all).
+        :return: ``stamp`` [ns] of each header, ``time`` [s] since the first one, and
+            ``position``, ``velocity``, ``effort`` of shape (messages, joints).
+        """
+        with self.lock:
+            rows = self._rows[start:]
+        stamps = np.array([row[0] for row in rows], dtype=np.int64)
+        time_s = (stamps - stamps[0]) * 1e-9 if len(rows) else np.zeros(0)
+        keep = slice(None) if seconds is None else time_s <= seconds + 1e-12
+        return {'stamp': stamps[keep], 'time': time_s[keep],
+                'position': np.array([row[1] for row in rows])[keep],
+                'velocity': np.array([row[2] for row in rows])[keep],
+                'effort': np.array([row[3] for row in rows])[keep]}
+
+    def destroy(self):
+        """Remove the recorder from its context."""
+        self._ros.remove(self.node)
+
+
+class EffortController:
+    """
+    A controller under test: for each ``joint_states`` it publishes ``effort_commands``.
+
+    The law gets the time [s] since the first joint state it saw (from the header stamps,
+    :attr:`start_stamp` [ns]) and the measured positions and velocities in the message's order,
+    and returns the efforts in model order, or None to publish nothing.
+    """
+
+    def __init__(self, ros: RosContext, namespace: str, law):
+        """
+        Subscribe to ``joint_states`` and publish ``effort_commands`` in ``namespace``.
+
+        :param ros: the context to live in.
+        :param namespace: the namespace of the arm.
+        :param law: a function ``(time, position, velocity) -> efforts or None``.
+        """
+        self._ros = ros
+        self._law = law
+        self._lock = threading.Lock()
+        self._closed = False
+        self.start_stamp = None
+        self.errors = []
+        self.node = Node('effort_controller', namespace=namespace or None, context=ros.context,
+                         start_parameter_services=False)
+        self.publisher = self.node.create_publisher(Float64MultiArray, 'effort_commands', 10)
+        # Only the latest state counts: a controller that fell behind skips the older ones.
+        self.node.create_subscription(JointState, 'joint_states', self._on_state, QoSProfile(
+            depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        ros.add(self.node)
+
+    def _on_state(self, message: JointState):
+        stamp = message.header.stamp
+        now = stamp.sec * 1_000_000_000 + stamp.nanosec
+        if self.start_stamp is None:
+            self.start_stamp = now
+        try:
+            efforts = self._law((now - self.start_stamp) * 1e-9, np.array(message.position),
+                                np.array(message.velocity))
+        except Exception as error:  # noqa: B902 - kept for the test to see
+            self.errors.append(error)
+            return
+        if efforts is None:
+            return
+        command = Float64MultiArray(data=[float(value) for value in efforts])
+        with self._lock:  # not after destroy() began
+            if not self._closed:
+                self.publisher.publish(command)
+
+    def destroy(self):
+        """Stop publishing and remove the controller from its context."""
+        with self._lock:
+            self._closed = True
+        self._ros.remove(self.node)
+
+
+class ClosedLoop:
+    """What :func:`closed_loop` yields: the context, the processes and the joint states."""
+
+    def __init__(self, ros: RosContext, namespace: str, arm: RosProcess,
+                 node: Optional[RosProcess], states: JointStateRecorder):
+        """Hold the parts (see :func:`closed_loop`)."""
+        self.ros = ros
+        self.namespace = namespace
+        self.arm = arm
+        self.node = node
+        self.states = states
+
+
+@contextmanager
+def closed_loop(params_file=None, arm_parameters: Optional[Mapping[str, Any]] = None,
+                node_parameters: Optional[Mapping[str, Any]] = None, *, node: bool = True,
+                node_arguments=(), domain_id: Optional[int] = None):
+    """
+    Run ``simulate_arm`` and the inverse_dynamics node as processes closing a loop over DDS.
+
+    Both get ``params_file`` and live in one fresh namespace, where the node's
+    ``effort_commands`` drive the arm and the arm's ``joint_states`` feed the node. The test
+    sees the joint states through a :class:`JointStateRecorder`::
+
+        from inverse_dynamics.testing import closed_loop
+        import numpy as np
+
+        def test_gravity_compensation_holds_my_arm():
+            q0 = [0.3, -0.5, 0.1, 0.4, -0.2, 0.7]
+            with closed_loop('config/seed_robot.yaml',
+                             arm_parameters={'initial_positions': q0}) as loop:
+                start = loop.states.wait_released()
+                assert loop.states.wait_seconds(start, 5.0)
+                positions = loop.states.samples(start, seconds=5.0)['position']
+            assert np.abs(positions - q0).max() < 1e-3
+
+    :param params_file: the robot file of both (None: the default robot).
+    :param arm_parameters: simulate_arm's parameters (``initial_positions``, noise, ...).
+    :param node_parameters: the node's parameters.
+    :param node: start the node (false: the test drives the arm, e.g. with an
+        :class:`EffortController`).
+    :param node_arguments: further ROS arguments of the node (remappings).
+    :param domain_id: the DDS domain (default: :func:`default_domain_id`).
+    :return: a context manager yielding a :class:`ClosedLoop`.
+    """
+    files = [] if params_file is None else ['--params-file', os.fspath(params_file)]
+    ros = RosContext(domain_id)
+    namespace = unique_namespace('closed_loop')
+    started = []
+    states = None
+    try:
+        states = JointStateRecorder(ros, namespace)
+        arm = RosProcess('simulate_arm', *files, *parameter_arguments(arm_parameters),
+                         namespace=namespace, domain_id=ros.domain_id)
+        started.append(arm)
+        inverse = None
+        if node:
+            inverse = RosProcess('inverse_dynamics_node', *files,
+                                 *parameter_arguments(node_parameters), *node_arguments,
+                                 namespace=namespace, domain_id=ros.domain_id)
+            started.append(inverse)
+        yield ClosedLoop(ros, namespace, arm, inverse, states)
+    finally:
+        for process in reversed(started):
+            process.stop()
+        if states is not None:
+            states.destroy()
         ros.close()
