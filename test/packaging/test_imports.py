@@ -96,7 +96,8 @@ def test_the_blocker_works_on_the_modules_that_need_ros(module):
 
 
 HARNESS_NAMES = ('Probe', 'RosContext', 'running_node', 'start_node', 'unique_namespace',
-                 'wait_for')
+                 'wait_for', 'closed_loop', 'EffortController', 'JointStateRecorder',
+                 'RosProcess')
 
 
 def test_every_public_name_resolves_and_only_the_harness_needs_ros():
