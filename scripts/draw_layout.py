@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / 'inverse_dynamics'
 OUTPUT = ROOT / 'doc' / 'layout.svg'
 # Rows from the top (what users run) to the bottom (what everything rests on).
-ROWS = (('tools', 'testing'), ('node', 'offline', 'plant'), ('robot_files',), ('mathematics',))
+ROWS = (('tools', 'testing'), ('node', 'offline'), ('robot_files', 'plant'), ('mathematics',))
 ROS_PARTS = ('node', 'testing')
 NOTES = {
     'tools': 'console tools: argparse shells',
