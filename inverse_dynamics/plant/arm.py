@@ -40,14 +40,51 @@ import math
 from typing import Optional, Sequence, Tuple
 
 from inverse_dynamics.mathematics.dynamics import prepare
+from inverse_dynamics.mathematics.kernels import register_kernels
 from inverse_dynamics.mathematics.model import ConfigError, MAGNITUDE_LIMIT, RobotModel
 from inverse_dynamics.plant.mjcf import DEFAULT_TIMESTEP, simulation_model
+from numba import njit
 import numpy as np
 
 MUJOCO_HINT = ('the simulated arm needs MuJoCo: pip install mujoco (or run make in the '
                'inverse_dynamics repository)')
 WRENCH_AXES = ('link', 'base')
 _LOGGER = logging.getLogger('inverse_dynamics.plant')
+HUGE = 1e10  # MuJoCo's mjMAXVAL: a state or acceleration beyond it is a diverged simulation
+
+
+# Compiled: a step's own work around mj_step is a few small-vector operations, which cost
+# several microseconds each as numpy calls.
+@njit(cache=True)
+def _saturate(effort, limits, out):
+    """Write effort clipped to +-limits into out; return 0, 1 (non-finite) or 2 (too large)."""
+    for i in range(effort.shape[0]):
+        if not math.isfinite(effort[i]):
+            return 1
+        if abs(effort[i]) > MAGNITUDE_LIMIT:
+            return 2
+    for i in range(effort.shape[0]):
+        out[i] = min(max(effort[i], -limits[i]), limits[i])
+    return 0
+
+
+@njit(cache=True)
+def _diverged(position, velocity, acceleration):
+    """Return whether a position, velocity or acceleration is non-finite or beyond HUGE."""
+    for values in (position, velocity, acceleration):
+        for i in range(values.shape[0]):
+            if not abs(values[i]) <= HUGE:
+                return True
+    return False
+
+
+def _compile():
+    vector = np.zeros(1)
+    _saturate(vector, vector, np.empty(1))
+    _diverged(vector, vector, vector)
+
+
+register_kernels((_saturate, _diverged), _compile)
 
 
 class UnstableSimulation(RuntimeError):
@@ -150,7 +187,11 @@ class SimulatedArm:
         self._generator = np.random.default_rng(seed)
         self._wrench = None  # (body id, force, torque, point) in the link's frame, or base axes
         self._kinematics_current = False
-        self._bad_acceleration = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        # MjData's arrays, looked up once: each attribute access costs a microsecond.
+        data = self.mj_data
+        self._qpos, self._qvel, self._qacc = data.qpos, data.qvel, data.qacc
+        self._ctrl = data.ctrl
+        self._qfrc_applied = data.qfrc_applied
         self.steps = 0
         self.set_state(np.zeros(self.dof) if initial_positions is None else initial_positions)
 
@@ -213,19 +254,22 @@ class SimulatedArm:
 
     def _drive(self, effort):
         """Set the actuators, the friction force and the wrench for the state now."""
-        data = self.mj_data
         if effort is None:
             self._applied[:] = 0.0
         else:
-            effort = self._vector(effort, 'effort')
-            if np.abs(effort).max() > MAGNITUDE_LIMIT:  # MuJoCo would zero it with a warning
+            values = np.asarray(effort, dtype=np.float64)
+            if values.shape != (self.dof,):
+                values = self._vector(effort, 'effort')
+            status = _saturate(values, self._limits, self._applied)
+            if status == 1:
+                raise ValueError(f'effort: must be finite, got {values.tolist()}')
+            if status == 2:  # MuJoCo would replace it with zero, and only warn
                 raise ValueError(f'effort: must be at most {MAGNITUDE_LIMIT:.0e} in magnitude, '
-                                 f'got {effort.tolist()}')
-            np.clip(effort, -self._limits, self._limits, out=self._applied)
-        data.ctrl[:] = self._applied
+                                 f'got {values.tolist()}')
+        self._ctrl[:] = self._applied
         if self._friction:
-            self._prepared.friction_into(data.qvel, self._friction_effort)
-            np.negative(self._friction_effort, out=data.qfrc_applied)
+            self._prepared.friction_into(self._qvel, self._friction_effort)
+            np.negative(self._friction_effort, out=self._qfrc_applied)
         if self._wrench is not None:
             self._apply_wrench()
 
@@ -256,9 +300,7 @@ class SimulatedArm:
         self._drive(effort)
         data = self.mj_data
         self._mujoco.mj_step(self.mj_model, data)
-        if data.warning[self._bad_acceleration].number or not math.isfinite(
-                float(data.qpos.sum() + data.qvel.sum())):
-            data.warning[self._bad_acceleration].number = 0
+        if _diverged(self._qpos, self._qvel, self._qacc):
             raise UnstableSimulation(
                 f'the simulation diverged at t = {data.time:.6g} s (a non-finite or huge '
                 'acceleration): the efforts do not hold the arm')
