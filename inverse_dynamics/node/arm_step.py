@@ -48,14 +48,18 @@ class ListParameter:
     name: str
     default: Any
     description: str
+    minimum: Optional[int] = None  # of an integer
+    maximum: Optional[int] = None
 
     def check(self, value):
         """Return ``value`` checked, or raise ``ValueError`` naming the parameter."""
         if isinstance(self.default, int):
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ValueError(f'{self.name}: must be an integer, got {value!r}')
-            if value < -1:
-                raise ValueError(f'{self.name}: must be >= -1 (-1: fresh entropy), got {value!r}')
+            if self.minimum is not None and value < self.minimum:
+                raise ValueError(f'{self.name}: must be >= {self.minimum}, got {value!r}')
+            if self.maximum is not None and value > self.maximum:
+                raise ValueError(f'{self.name}: must be <= {self.maximum}, got {value!r}')
             return value
         if isinstance(value, (str, bytes)) or not hasattr(value, '__len__'):
             raise ValueError(f'{self.name}: must be a list of numbers, got {value!r}')
@@ -89,7 +93,13 @@ SIMULATION_PARAMETERS = (
     NodeOption('effort_noise', 0.0,
                'Standard deviation [N m | N] of the noise on joint_states.effort.',
                minimum=0.0),
-    ListParameter('noise_seed', -1, 'Seed of the noise generator (-1: fresh entropy).'),
+    ListParameter('noise_seed', -1, 'Seed of the noise generator (-1: fresh entropy).',
+                  minimum=-1),
+    ListParameter('realtime_priority', 0,
+                  'SCHED_FIFO priority (1 to 99) of the stepping thread, as ros2_control runs '
+                  'its loop, so that a busy machine delays it less; it needs the permission '
+                  '(CAP_SYS_NICE or an rtprio limit) and falls back to normal scheduling with a '
+                  'warning without it (0: normal scheduling).', minimum=0, maximum=99),
     NodeOption('wrench_timeout', 0.0,
                'An external_wrench not renewed within this time [s] stops acting (0: it acts '
                'until replaced; a zero wrench removes it).', minimum=0.0),
@@ -201,7 +211,7 @@ class ArmDriver:
 
     def _new_period(self, now: float):
         self.period_values = {'start': now, 'ticks': 0, 'misses': 0, 'step_ns': 0,
-                              'step_max_ns': 0, 'commands': 0, 'dropped': 0}
+                              'step_max_ns': 0, 'wake_max_ns': 0, 'commands': 0, 'dropped': 0}
 
     # Inputs ----------------------------------------------------------------------------------
 
@@ -345,6 +355,9 @@ class ArmDriver:
         values = self.period_values
         values['step_ns'] += elapsed_ns
         values['step_max_ns'] = max(values['step_max_ns'], elapsed_ns)
+        # How late the thread woke for its period (the machine's share of a miss).
+        woke_ns = int((started - (due - self.period)) * 1e9)
+        values['wake_max_ns'] = max(values['wake_max_ns'], woke_ns)
         if finished > due:
             self.misses += 1
             values['misses'] += 1
@@ -388,6 +401,7 @@ class ArmDriver:
             ('resyncs', str(self.resyncs)),
             ('step_time_mean_us', f'{values["step_ns"] / ticks / 1e3 if ticks else 0.0:.1f}'),
             ('step_time_max_us', f'{values["step_max_ns"] / 1e3:.1f}'),
+            ('wake_late_max_us', f'{values["wake_max_ns"] / 1e3:.1f}'),
             ('held', str(self.held)),
             ('commands.accepted', str(self.commands['accepted'])),
             ('commands.timeouts', str(self.commands['timeouts'])),

@@ -30,6 +30,7 @@ With the inverse_dynamics node's module and :mod:`inverse_dynamics.testing`, the
 that imports rclpy and message packages.
 """
 
+import os
 import signal
 import sys
 import threading
@@ -72,6 +73,10 @@ _RCLError = rclpy_implementation.RCLError
 SWITCH_INTERVAL = 0.0002  # [s]
 
 
+def _unused(message):
+    """Stand in for the callback of a subscription that no executor spins."""
+
+
 class SimulateArmNode(Node):
     """Simulate the arm of a robot file in real time: efforts in, joint states out."""
 
@@ -89,6 +94,7 @@ class SimulateArmNode(Node):
         self._stop = threading.Event()
         self._thread = None
         self._driver = None
+        self._inputs = None
         self._lock = threading.Lock()
         try:
             self._setup(files)
@@ -121,10 +127,17 @@ class SimulateArmNode(Node):
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray, '/diagnostics', QoSProfile(depth=10,
                                                         reliability=ReliabilityPolicy.RELIABLE))
-        self.create_subscription(Float64MultiArray, 'effort_commands', self._on_command,
-                                 COMMAND_QOS)
-        self.create_subscription(JointState, 'joint_efforts', self._on_named_command,
-                                 COMMAND_QOS)
+        # The commands are taken by the stepping thread itself, the latest one at each tick:
+        # on a node of their own that no executor spins, so that 1000 callbacks a second do not
+        # compete with the stepping thread for the GIL. Hidden (a leading underscore), in this
+        # node's namespace; the process' remappings apply to it as well.
+        self._inputs = Node(f'_{NODE_NAME}_commands', namespace=self.get_namespace(),
+                            context=self.context, start_parameter_services=False)
+        self._commands = [
+            (self._inputs.create_subscription(Float64MultiArray, 'effort_commands', _unused,
+                                              COMMAND_QOS), self._take_command),
+            (self._inputs.create_subscription(JointState, 'joint_efforts', _unused,
+                                              COMMAND_QOS), self._take_named_command)]
         self.create_subscription(WrenchStamped, 'external_wrench', self._on_wrench, WRENCH_QOS)
         if self._options['model_source'] == 'robot_description':
             self.create_subscription(String, 'robot_description', self._on_robot_description,
@@ -160,7 +173,32 @@ class SimulateArmNode(Node):
             f'on {self.resolve_topic_name("effort_commands")}; publishing '
             f'{self._states_publisher.topic_name}')
 
+    def realtime(self, thread: str) -> bool:
+        """
+        Give the calling thread SCHED_FIFO at ``realtime_priority``, if asked and allowed.
+
+        The stepping thread asks for itself, :func:`main` for the executor's: the two share
+        the GIL, and an executor thread that a busy machine preempts while it holds the GIL
+        would stall the stepping thread however high its priority.
+
+        :param thread: what to call the thread in the log.
+        :return: whether the thread now runs with SCHED_FIFO.
+        """
+        priority = self._options['realtime_priority']
+        if not priority:
+            return False
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except (AttributeError, OSError) as error:
+            self._logger.warning(f'realtime_priority {priority}: the {thread} thread keeps '
+                                 f'normal scheduling ({error}); on a busy machine it misses '
+                                 'more deadlines')
+            return False
+        self._logger.info(f'the {thread} thread runs with SCHED_FIFO priority {priority}')
+        return True
+
     def _loop(self):
+        self.realtime('stepping')
         driver = self._driver
         period = driver.period
         period_ns = int(round(period * 1e9))
@@ -174,6 +212,7 @@ class SimulateArmNode(Node):
             if wait > 0.0 and self._stop.wait(wait):
                 break
             started = time.monotonic()
+            self._take_commands()
             with self._lock:
                 notes = driver.tick(started)
                 state = driver.measurement()
@@ -205,20 +244,22 @@ class SimulateArmNode(Node):
         elif note is not None:
             self._logger.info(note)
 
-    def _on_command(self, message: Float64MultiArray):
-        if self._driver is None:
-            return
-        with self._lock:
-            result = self._driver.take_command(message.data, time.monotonic())
-        self._log_drop('an effort_commands message', result)
+    def _take_command(self, message: Float64MultiArray, now: float):
+        return self._driver.take_command(message.data, now)
 
-    def _on_named_command(self, message: JointState):
-        if self._driver is None:
-            return
-        with self._lock:
-            result = self._driver.take_named_command(message.name, message.effort,
-                                                     time.monotonic())
-        self._log_drop('a joint_efforts message', result)
+    def _take_named_command(self, message: JointState, now: float):
+        return self._driver.take_named_command(message.name, message.effort, now)
+
+    def _take_commands(self):
+        """Take the latest effort command of each topic, if one arrived (the stepping thread)."""
+        for subscription, take in self._commands:
+            # What an executor does to take a message (rclpy's own _take_subscription).
+            with subscription.handle:
+                taken = subscription.handle.take_message(subscription.msg_type, False)
+            if taken is not None:
+                with self._lock:
+                    result = take(taken[0], time.monotonic())
+                self._log_drop(f'a {subscription.topic_name} message', result)
 
     def _on_wrench(self, message: WrenchStamped):
         if self._driver is None:
@@ -276,10 +317,12 @@ class SimulateArmNode(Node):
         self._diagnostics_publisher.publish(message)
 
     def destroy_node(self):
-        """Stop the simulation thread, then destroy the node."""
+        """Stop the simulation thread, then destroy the node (and its command node)."""
         self._stop.set()
         if self._thread is not None:
             self._thread.join(5.0)
+        if self._inputs is not None:
+            self._inputs.destroy_node()
         return super().destroy_node()
 
 
@@ -304,6 +347,7 @@ def main(args=None) -> int:
             read_parameters_file(path)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = SimulateArmNode(parameter_files=files)
+        node.realtime('executor')
         spin(node, stop)
     except (ConfigError, _RCLError) as error:
         print(f'{NODE_NAME}: error: {error}', file=sys.stderr)
