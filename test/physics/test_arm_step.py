@@ -196,6 +196,8 @@ BAD_PARAMETERS = [
     ({'position_noise': -0.1}, 'test: position_noise: must be >= 0.0'),
     ({'noise_seed': 1.5}, 'test: noise_seed: must be an integer'),
     ({'noise_seed': -2}, 'test: noise_seed: must be >= -1'),
+    ({'realtime_priority': 100}, 'test: realtime_priority: must be <= 99'),
+    ({'realtime_priority': -1}, 'test: realtime_priority: must be >= 0'),
     ({'initial_positions': 'up'}, 'test: initial_positions: must be a list of numbers'),
     ({'initial_positions': [0.1, float('nan')]}, 'test: initial_positions: must be finite'),
     ({'diagnostics_period': 0.001}, 'test: diagnostics_period: must be 0 (off) or >= 0.01'),

@@ -63,8 +63,11 @@ def arm_file(arm, directory):
 
 
 def held(params_file, q0, node_parameters=None):
-    """Return the largest |q - q0| [rad | m] over 5 s after the brakes opened, and the loop's."""
-    with closed_loop(params_file, arm_parameters={'initial_positions': q0},
+    """Return the largest |q - q0| [rad | m] over 5 s after the brakes opened, and the count."""
+    # A busy machine can stall the node for a tenth of a second, simulate_arm's default
+    # command_timeout: the last command holds the arm meanwhile.
+    with closed_loop(params_file, arm_parameters={'initial_positions': q0,
+                                                  'command_timeout': 1.0},
                      node_parameters=node_parameters) as loop:
         start = loop.states.wait_released(START_TIMEOUT)
         assert loop.states.wait_seconds(start, SECONDS), loop.arm.output

@@ -145,8 +145,8 @@ def test_bad_commands_are_dropped_and_counted_and_the_arm_keeps_running(arm):
     count = len(states)
     assert states.wait_for(lambda recorder: len(recorder) > count + 100)
     assert states.samples()['effort'].any() == False  # noqa: E712 - still held, not driven
-    assert 'dropped an effort_commands message (length_mismatch): 2 efforts for the 6 joints' \
-        in process.output
+    assert f'dropped a {process.namespace}/effort_commands message (length_mismatch): 2 ' \
+        'efforts for the 6 joints' in process.output
 
 
 def test_noise_per_field_with_a_seed(arm):
@@ -194,6 +194,17 @@ def test_robot_description_mode(arm, ros):
         assert process.stop() == 0
         states.destroy()
         talker.destroy()
+
+
+def test_realtime_priority_is_applied_or_says_why_not(arm):
+    process, states, _ = arm('-p', 'realtime_priority:=10')
+    assert wait_for(lambda: 'stepping thread' in process.output and 'executor thread'
+                    in process.output, START_TIMEOUT), process.output
+    for thread in ('stepping', 'executor'):
+        applied = f'the {thread} thread runs with SCHED_FIFO priority 10' in process.output
+        refused = f'realtime_priority 10: the {thread} thread keeps normal scheduling' \
+            'efforts for the 6 joints' in process.output
+        assert applied != refused, process.output
 
 
 @pytest.mark.parametrize('arguments, message', [
