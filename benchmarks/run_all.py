@@ -16,14 +16,16 @@
 Run every benchmark (``make bench``): compute, the node end to end, trajectories, offline tools.
 
 Compute side by side with Pinocchio, the node vs a null relay, planned trajectories through
-the node vs a trajectory relay, torque_profile vs the bag reader alone, and identify_dynamics.
+the node vs a trajectory relay, torque_profile vs the bag reader alone, identify_dynamics, and
+the simulated arm (its step, and simulate_arm at 1 kHz with the node in the loop).
 
 Prints the machine, one table per benchmark, and as its very last line ``BENCH_JSON {...}``
 with the headline figures and their targets' keys (tau_ratio_vs_pinocchio,
 tau_actuated_ratio_vs_plain, tau_actuated_ratio_vs_pinocchio, mcg_ratio_vs_pinocchio,
 e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay, cpu_ratio_vs_relay,
 rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point,
-profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k, ...).
+profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k, sim_step_us,
+sim_deadline_miss_ratio, ...).
 Absolute times move between runs on a shared machine; the ratios, measured side by side in
 one run, are the figures to compare.
 
@@ -48,6 +50,7 @@ import bench_compute  # noqa: E402 - after the environment above
 import bench_identify  # noqa: E402
 import bench_node  # noqa: E402
 import bench_offline  # noqa: E402
+import bench_sim  # noqa: E402
 import bench_trajectory  # noqa: E402
 from targets import format_targets  # noqa: E402
 
@@ -137,6 +140,8 @@ def main(argv=None):
                         help='1000-point trajectories per segment and target')
     parser.add_argument('--driver-executor', choices=bench_node.EXECUTOR_KINDS,
                         default='events_once')
+    parser.add_argument('--sim-duration', type=float, default=30.0,
+                        help='measured seconds of simulate_arm with the node in the loop')
     parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS,
                         default='events_once',
                         help='match the executor the node uses')
@@ -174,12 +179,17 @@ def main(argv=None):
     print('\n== offline: identify_dynamics, UR5, 20 000 samples ==', flush=True)
     identification = bench_identify.run()
     print(bench_identify.format_table(identification))
+    print('\n== simulation: the step of the plant, simulate_arm at 1 kHz with the node ==',
+          flush=True)
+    simulation = bench_sim.run(arguments.sim_duration, log=log)
+    print(bench_sim.format_table(simulation))
 
     summary = dict(compute['summary'])
     summary.update(node['summary'])
     summary.update(trajectory['summary'])
     summary.update(offline)
     summary['identify_seconds_20k'] = identification['identify_seconds_20k']
+    summary.update(simulation)
     summary['machine_cores'] = os.cpu_count()
     summary['load_average_start'] = about['load_average']
     summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())
