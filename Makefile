@@ -15,10 +15,11 @@ export ROS_DOMAIN_ID
 
 all: test
 
-$(VENV)/.runtime-installed: requirements.txt requirements-offline.txt setup.py
+$(VENV)/.runtime-installed: requirements.txt requirements-offline.txt requirements-physics.txt \
+		setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt \
-		-r requirements-offline.txt
+		-r requirements-offline.txt -r requirements-physics.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --config-settings editable_mode=compat -e .
 	touch $@
 

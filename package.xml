@@ -25,6 +25,9 @@
   <exec_depend>python3-sympy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- for the simulated arm (simulate_arm, the physics tests) only: MuJoCo, which rosdistro
+       knows as a pip key (python3-mujoco-pip, Debian and Ubuntu), with no system package -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

@@ -32,8 +32,10 @@ setup(
     # rclpy and the message packages come from ROS (apt or the ros-jazzy-* wheels); they are
     # imported by the node only, so the core and the command-line tools work without them.
     install_requires=['setuptools', 'numpy', 'numba', 'PyYAML'],
-    # The offline tools' libraries: bags, plots, the closed form, the identification.
-    extras_require={'offline': ['rosbags', 'matplotlib', 'sympy', 'scipy']},
+    # The offline tools' libraries: bags, plots, the closed form, the identification; and the
+    # physics plant's (the simulated arm, simulate_arm).
+    extras_require={'offline': ['rosbags', 'matplotlib', 'sympy', 'scipy'],
+                    'physics': ['mujoco']},
     zip_safe=True,
     maintainer='inverse_dynamics maintainers',
     maintainer_email='maintainers@inverse-dynamics.invalid',
