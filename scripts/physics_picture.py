@@ -136,7 +136,7 @@ def main(argv=None) -> int:
     right.semilogy(times, with_feed_forward, color='#1f4e96',
                    label='PD + trajectory feed-forward of the node')
     ratio = alone.max() / with_feed_forward.max()
-    right.set_title(f'Tracking error of a PD: {ratio:.0f}x smaller with the feed-forward')
+    right.set_title(f'A PD tracking a motion: {ratio:.0f}x closer with feed-forward')
     right.set_xlabel('time [s]')
     right.set_ylabel('largest |q - r| [rad | m]')
     right.set_ylim(1e-6, 1.0)
