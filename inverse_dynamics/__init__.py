@@ -33,6 +33,7 @@ import importlib
 
 from inverse_dynamics.mathematics.dynamics import (
     coriolis_matrix,
+    frame_jacobian,
     friction_vector,
     gravity_vector,
     inverse_dynamics,
@@ -122,6 +123,7 @@ __all__ = [
     'excitation_trajectory',
     'forward_kinematics',
     'Frame',
+    'frame_jacobian',
     'friction_vector',
     'gravity_vector',
     'identify',

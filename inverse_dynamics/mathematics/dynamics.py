@@ -40,10 +40,10 @@ import array
 import weakref
 
 from inverse_dynamics.mathematics.kernels import (
-    _add_friction, _mass_and_coriolis, _mass_matrix, _pack, _rnea, _rnea_at_frames, _rnea_batch,
-    _rnea_friction, _saturated_batch, _saturated_rnea, _saturated_rnea_wrench, _terms_batch,
-    _tip_jacobian, gather_finite, register_kernels)
-from inverse_dynamics.mathematics.model import make_joint, make_model, RobotModel
+    _add_friction, _frame_jacobian, _mass_and_coriolis, _mass_matrix, _pack, _rnea,
+    _rnea_at_frames, _rnea_batch, _rnea_friction, _saturated_batch, _saturated_rnea,
+    _saturated_rnea_wrench, _terms_batch, _tip_jacobian, gather_finite, register_kernels)
+from inverse_dynamics.mathematics.model import Frame, make_joint, make_model, RobotModel
 import numpy as np
 
 _ZERO_GRAVITY = np.zeros(3)
@@ -149,6 +149,15 @@ class PreparedModel:
     def tip_jacobian_into(self, q, in_tip_axes: bool, jacobian):
         """Write the last joint frame's 6 x dof geometric Jacobian into ``jacobian``."""
         _tip_jacobian(self._packed, q, in_tip_axes, jacobian)
+
+    def frame_jacobian_into(self, q, joint: int, placement, in_frame_axes: bool, jacobian):
+        """
+        Write the 6 x dof geometric Jacobian of a frame's origin into ``jacobian``.
+
+        :param joint: the joint whose link the frame is fixed to (-1: the base).
+        :param placement: the frame there, from :func:`frame_placement`.
+        """
+        _frame_jacobian(self._packed, q, joint, placement, in_frame_axes, jacobian)
 
     def inverse_dynamics_batch_into(self, q, qd, qdd, friction_qd, tau,
                                     include_gravity: bool = True):
@@ -378,6 +387,64 @@ def tip_jacobian(model: RobotModel, q, frame: str = 'base') -> np.ndarray:
     return jacobian
 
 
+FRAME_AXES = ('frame', 'base')
+
+
+def named_frame(model: RobotModel, frame: str = '') -> Frame:
+    """
+    Return the frame of ``model`` called ``frame`` (empty: the last joint's).
+
+    :param model: the robot; its frames are every joint's, ``base`` and a URDF's links.
+    :param frame: the name.
+    :return: the :class:`~inverse_dynamics.mathematics.model.Frame`.
+    :raises ValueError: naming the frame and the known ones if it is not one of them.
+    """
+    if not isinstance(frame, str):
+        raise ValueError(f'frame: must be a string (a frame name), got {frame!r}')
+    found = model.frames.get(frame or model.joint_names[-1])
+    if found is None:
+        raise ValueError(f'frame: {frame!r} is not a frame of {model.source} (one of '
+                         f'{", ".join(model.frames)})')
+    return found
+
+
+def frame_placement(frame: Frame) -> np.ndarray:
+    """Return a frame's pose in its joint's frame as the kernels read it: axes rows, origin."""
+    return np.vstack([frame.rotation, frame.translation[None]])
+
+
+def frame_axes(axes: str) -> bool:
+    """Return whether ``axes`` (``frame`` or ``base``) are the frame's own, or raise."""
+    if axes not in FRAME_AXES:
+        raise ValueError(f'axes: must be one of {", ".join(FRAME_AXES)}, got {axes!r}')
+    return axes == 'frame'
+
+
+def frame_jacobian(model: RobotModel, q, frame: str = '', axes: str = 'base') -> np.ndarray:
+    """
+    Return the geometric Jacobian J of a named frame's origin, 6 x dof.
+
+    The frame is any frame of the model: a joint's, or one fixed to a joint's link at an offset
+    (a URDF link such as ``tool0``); one fixed to the base has J = 0. J qd = (v, w): rows 0-2
+    the linear velocity [m/s] of the frame's origin, rows 3-5 the angular velocity [rad/s] of
+    its link; Pinocchio's ``getFrameJacobian`` with ``LOCAL_WORLD_ALIGNED`` (``axes='base'``)
+    or ``LOCAL`` (``axes='frame'``). Of the last joint's frame, it is :func:`tip_jacobian`.
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param frame: the frame's name (empty: the last joint's).
+    :param axes: ``base`` for base axes, ``frame`` for the frame's own.
+    :return: J [m/rad | 1, rad/rad | rad/m], shape (6, dof).
+    :raises ValueError: for an unknown frame or axes, or a q of the wrong shape.
+    """
+    found = named_frame(model, frame)
+    in_frame_axes = frame_axes(axes)
+    jacobian = np.empty((6, model.dof))
+    prepare(model).frame_jacobian_into(_vector(model, 'q', q), found.joint,
+                                       frame_placement(found), in_frame_axes, jacobian)
+    return jacobian
+
+
 def wrench_efforts(model: RobotModel, q, wrench, frame: str = 'tip') -> np.ndarray:
     """
     Return J^T w: the joint efforts with which the last link exerts the wrench w.
@@ -425,6 +492,8 @@ def _compile():
     prepared.saturated_batch_into(samples, samples, samples, samples, np.empty((1, 1)),
                                   np.zeros((1, 1), dtype=bool))
     prepared.tip_jacobian_into(vector, True, np.empty((6, 1)))
+    prepared.frame_jacobian_into(vector, 0, frame_placement(prepared.model.frames['j']), True,
+                                 np.empty((6, 1)))
     inverse_dynamics_terms_batch(prepared.model, samples, samples, samples)
     for with_friction in (True, False):  # the two kernels of inverse_dynamics()
         inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
@@ -437,4 +506,5 @@ def _compile():
 
 register_kernels((gather_finite, _rnea, _rnea_friction, _rnea_at_frames, _saturated_rnea,
                   _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch,
-                  _mass_matrix, _mass_and_coriolis, _add_friction, _tip_jacobian), _compile)
+                  _mass_matrix, _mass_and_coriolis, _add_friction, _tip_jacobian, _frame_jacobian),
+                 _compile)

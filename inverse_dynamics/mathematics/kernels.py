@@ -481,13 +481,15 @@ def gather_finite(source, index, out):
     return finite
 
 
-@njit(**_JIT)
-def _tip_jacobian(packed, q, in_tip_axes, jacobian):
+@njit(inline='always')
+def _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian):
     """
-    Write into jacobian (6 x n) the geometric Jacobian of the last joint frame's origin.
+    Write into jacobian (6 x n) the geometric Jacobian of a frame fixed to joint's link.
 
-    Rows 0-2 are the linear velocity of that origin, rows 3-5 the angular velocity of the last
-    link, per unit joint velocity; in base axes, or in the last joint frame's axes.
+    ``placement`` (4 x 3) is the frame in that joint's frame: rows 0-2 its rotation (frame to
+    joint axes), row 3 its origin [m] (joint -1: the base, whose Jacobian is zero). Rows 0-2 of
+    J are the linear velocity of the frame's origin, rows 3-5 the angular velocity of the link,
+    per unit joint velocity; in base axes, or in the frame's own axes.
     """
     n = q.shape[0]
     rot = np.empty((n, 3, 3))
@@ -497,7 +499,7 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
     origins = np.empty((n, 3))
     current = np.eye(3)
     px = py = pz = 0.0
-    for i in range(n):
+    for i in range(joint + 1):
         dx, dy, dz = _rotate(current, pos[i, 0], pos[i, 1], pos[i, 2])
         px, py, pz = px + dx, py + dy, pz + dz
         following = np.empty((3, 3))
@@ -508,7 +510,19 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
         current = following
         rotations[i] = current
         origins[i, 0], origins[i, 1], origins[i, 2] = px, py, pz
+    # The frame: its origin in the base, its axes (frame to base)
+    dx, dy, dz = _rotate(current, placement[3, 0], placement[3, 1], placement[3, 2])
+    px, py, pz = px + dx, py + dy, pz + dz
+    axes = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            axes[r, c] = (current[r, 0] * placement[0, c] + current[r, 1] * placement[1, c]
+                          + current[r, 2] * placement[2, c])
     for j in range(n):
+        if j > joint:
+            for k in range(6):
+                jacobian[k, j] = 0.0
+            continue
         row = packed[j]
         zx, zy, zz = _rotate(rotations[j], row[_AXIS], row[_AXIS + 1], row[_AXIS + 2])
         if row[_PRISMATIC] > 0.5:
@@ -517,11 +531,31 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
             lx, ly, lz = _cross(zx, zy, zz, px - origins[j, 0], py - origins[j, 1],
                                 pz - origins[j, 2])
             ax, ay, az = zx, zy, zz
-        if in_tip_axes:
-            lx, ly, lz = _rotate_back(current, lx, ly, lz)
-            ax, ay, az = _rotate_back(current, ax, ay, az)
+        if in_frame_axes:
+            lx, ly, lz = _rotate_back(axes, lx, ly, lz)
+            ax, ay, az = _rotate_back(axes, ax, ay, az)
         jacobian[0, j], jacobian[1, j], jacobian[2, j] = lx, ly, lz
         jacobian[3, j], jacobian[4, j], jacobian[5, j] = ax, ay, az
+
+
+@njit(**_JIT)
+def _frame_jacobian(packed, q, joint, placement, in_frame_axes, jacobian):
+    """Write the 6 x n Jacobian of a frame fixed to joint's link (see _frame_jacobian_inline)."""
+    _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian)
+
+
+@njit(**_JIT)
+def _tip_jacobian(packed, q, in_tip_axes, jacobian):
+    """
+    Write into jacobian (6 x n) the geometric Jacobian of the last joint frame's origin.
+
+    Rows 0-2 are the linear velocity of that origin, rows 3-5 the angular velocity of the last
+    link, per unit joint velocity; in base axes, or in the last joint frame's axes.
+    """
+    placement = np.zeros((4, 3))
+    for i in range(3):
+        placement[i, i] = 1.0
+    _frame_jacobian_inline(packed, q, q.shape[0] - 1, placement, in_tip_axes, jacobian)
 
 
 @njit(**_JIT)

@@ -13,19 +13,27 @@
 # limitations under the License.
 
 """
-The tip Jacobian and a commanded tip wrench, against Pinocchio on random chains.
+Jacobians at frames, a commanded tip wrench and the estimated wrench, against Pinocchio.
 
-J equals Pinocchio's ``getJointJacobian`` of the last joint (``LOCAL`` for the tip's axes,
-``LOCAL_WORLD_ALIGNED`` for the base's), and tau + J^T w equals Pinocchio's ``rnea`` with the
-opposite wrench -w applied to the last joint as an external force (expressed in its frame).
+The tip's J equals Pinocchio's ``getJointJacobian`` of the last joint (``LOCAL`` for the tip's
+axes, ``LOCAL_WORLD_ALIGNED`` for the base's), and tau + J^T w equals Pinocchio's ``rnea`` with
+the opposite wrench -w applied to the last joint as an external force (expressed in its frame).
+A frame at an offset from its joint (random ones on random chains) has Pinocchio's
+``getFrameJacobian``.
 """
 
+from dataclasses import replace
+import math
+
 from chains import assert_close, pinocchio_model, random_chain
-from inverse_dynamics import inverse_dynamics
+from inverse_dynamics import frame_jacobian, inverse_dynamics
 from inverse_dynamics.mathematics.dynamics import prepare, tip_jacobian, wrench_efforts
+from inverse_dynamics.mathematics.model import Frame, rpy_to_matrix
 import numpy as np
 import pinocchio as pin
 import pytest
+
+_REFERENCES = {'frame': pin.ReferenceFrame.LOCAL, 'base': pin.ReferenceFrame.LOCAL_WORLD_ALIGNED}
 
 
 @pytest.mark.parametrize('seed_value', range(120))
@@ -85,3 +93,34 @@ def test_bad_wrench_and_frame_are_refused():
         wrench_efforts(model, [0.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="frame: must be one of base, tip, got 'world'"):
         tip_jacobian(model, [0.0], 'world')
+
+
+@pytest.mark.parametrize('seed_value', range(40))
+def test_jacobians_at_offset_frames_match_pinocchio_s_frame_jacobian(seed_value):
+    rng = np.random.default_rng(9500 + seed_value)
+    model = random_chain(rng, dof=1 + seed_value % 8)
+    chain = pinocchio_model(model)
+    frames = dict(model.frames)
+    for index in range(model.dof):
+        rotation = rpy_to_matrix(rng.uniform(-math.pi, math.pi, 3))
+        translation = rng.uniform(-0.4, 0.4, 3)
+        frames[f'offset{index}'] = Frame(index, rotation, translation)
+        chain.addFrame(pin.Frame(f'offset{index}', index + 1, pin.SE3(rotation, translation),
+                                 pin.FrameType.OP_FRAME))
+    model = replace(model, frames=frames)
+    data = chain.createData()
+    for _ in range(3):
+        q = rng.uniform(-2, 2, model.dof)
+        pin.computeJointJacobians(chain, data, q)
+        pin.updateFramePlacements(chain, data)
+        for index in range(model.dof):
+            for axes, reference in _REFERENCES.items():
+                expected = pin.getFrameJacobian(chain, data, chain.getFrameId(f'offset{index}'),
+                                                reference).reshape(6, model.dof)  # 1 joint: 1-D
+                assert_close(frame_jacobian(model, q, f'offset{index}', axes), expected)
+        # A joint's own frame is its joint's Jacobian; the last one's is the tip's.
+        for axes in _REFERENCES:
+            assert_close(frame_jacobian(model, q, axes=axes),
+                         tip_jacobian(model, q, 'tip' if axes == 'frame' else 'base'),
+                         rtol=1e-15)
+        np.testing.assert_array_equal(frame_jacobian(model, q, 'base'), 0.0)
