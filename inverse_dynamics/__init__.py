@@ -24,7 +24,8 @@ from :mod:`inverse_dynamics.testing`, which needs rclpy, and are imported when f
     model = load_model('config/seed_robot.yaml')
     tau = inverse_dynamics(model, q, qd, qdd)
 
-The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form),
+The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form,
+the external-torque observer),
 ``robot_files`` (parameter YAML, URDF), ``node`` (the ROS 2 node), ``offline`` (recordings,
 profiles, identification), ``tools`` (the console tools), ``plant`` (the MuJoCo plant).
 """
@@ -72,6 +73,8 @@ _LAZY = {
     'model_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'parameters_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'forward_kinematics': 'inverse_dynamics.mathematics.kinematics',
+    'external_wrench': 'inverse_dynamics.mathematics.observer',
+    'MomentumObserver': 'inverse_dynamics.mathematics.observer',
     'model_from_parameter_vector': 'inverse_dynamics.mathematics.regressor',
     'model_to_parameter_vector': 'inverse_dynamics.mathematics.regressor',
     'parameter_names': 'inverse_dynamics.mathematics.regressor',
@@ -121,6 +124,7 @@ __all__ = [
     'coriolis_matrix',
     'EffortController',
     'excitation_trajectory',
+    'external_wrench',
     'forward_kinematics',
     'Frame',
     'frame_jacobian',
@@ -145,6 +149,7 @@ __all__ = [
     'model_to_parameter_vector',
     'model_to_parameters',
     'model_warnings',
+    'MomentumObserver',
     'parameter_names',
     'parameters_from_urdf',
     'Payload',

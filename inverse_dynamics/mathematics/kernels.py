@@ -572,6 +572,132 @@ def _add_wrench(packed, q, wrench, in_tip_axes, tau):
 
 
 @njit(inline='always')
+def _solve_positive_definite(matrix, vector):
+    """
+    Solve matrix x = vector for a symmetric positive definite matrix, by Cholesky, in place.
+
+    ``vector`` becomes x and the lower triangle of ``matrix`` its factor L (L L^T = matrix).
+    Return false, leaving both half-written, if the matrix is not positive definite.
+    """
+    m = vector.shape[0]
+    for j in range(m):
+        total = matrix[j, j]
+        for k in range(j):
+            total -= matrix[j, k] * matrix[j, k]
+        if not total > 0.0:
+            return False
+        diagonal = math.sqrt(total)
+        matrix[j, j] = diagonal
+        for i in range(j + 1, m):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= matrix[i, k] * matrix[j, k]
+            matrix[i, j] = total / diagonal
+    for i in range(m):  # L y = vector
+        total = vector[i]
+        for k in range(i):
+            total -= matrix[i, k] * vector[k]
+        vector[i] = total / matrix[i, i]
+    for i in range(m - 1, -1, -1):  # L^T x = y
+        total = vector[i]
+        for k in range(i + 1, m):
+            total -= matrix[k, i] * vector[k]
+        vector[i] = total / matrix[i, i]
+    return True
+
+
+@njit(**_JIT)
+def _frame_wrench(packed, q, joint, placement, in_frame_axes, torques, damping, wrench):
+    """
+    Write into wrench the damped least-squares w with J^T w = torques, J the frame's Jacobian.
+
+    w = (J J^T + damping^2 E)^-1 J torques, computed as J (J^T J + damping^2 E)^-1 torques when
+    the chain has at most six joints (the smaller system; the two are equal). Return false if
+    the system is not positive definite (damping 0 at a singular configuration).
+    """
+    n = q.shape[0]
+    jacobian = np.empty((6, n))
+    _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian)
+    squared = damping * damping
+    if n <= 6:
+        gram = np.empty((n, n))
+        for i in range(n):
+            for j in range(n):
+                total = 0.0
+                for k in range(6):
+                    total += jacobian[k, i] * jacobian[k, j]
+                gram[i, j] = total
+            gram[i, i] += squared
+        solution = torques.copy()
+        if not _solve_positive_definite(gram, solution):
+            return False
+        for k in range(6):
+            total = 0.0
+            for j in range(n):
+                total += jacobian[k, j] * solution[j]
+            wrench[k] = total
+        return True
+    gram = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):
+            total = 0.0
+            for k in range(n):
+                total += jacobian[i, k] * jacobian[j, k]
+            gram[i, j] = total
+        gram[i, i] += squared
+    solution = np.empty(6)
+    for i in range(6):
+        total = 0.0
+        for k in range(n):
+            total += jacobian[i, k] * torques[k]
+        solution[i] = total
+    if not _solve_positive_definite(gram, solution):
+        return False
+    for k in range(6):
+        wrench[k] = solution[k]
+    return True
+
+
+@njit(**_JIT)
+def _observer_step(packed, gravity, q, qd, effort, gain, dt, state, torques):
+    """
+    Advance the momentum observer by one sample; return whether every new value is finite.
+
+    state[0] holds the last sample's momentum p = M(q) qd, state[1] its integrand
+    beta = effort + dM/dt qd - (C qd + g + tau_f), which is tau + C^T qd - g with the friction
+    taken off the effort (C^T qd = dM/dt qd - C qd). torques holds r. With dt > 0,
+    r += (1 - exp(-gain dt)) (w - r), w = (p - p_last) / dt - (beta + beta_last) / 2 the
+    external effort over the step; with dt <= 0 the observer starts at this sample (r = 0). Both
+    products come from one pass each: p and dM/dt qd from the forward-mode mass product, C qd +
+    g + tau_f from the RNEA at qdd = 0. Nothing is written unless all of it is finite.
+    """
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    momentum = np.empty(n)
+    momentum_dot = np.empty(n)
+    beta = np.empty(n)
+    _mass_product(packed, rot, pos, qd, qd, momentum, momentum_dot)
+    zero = np.zeros(n)
+    _rnea_at(packed, gravity, rot, pos, qd, zero, qd, beta)
+    estimate = np.zeros(n)
+    for i in range(n):
+        beta[i] = effort[i] + momentum_dot[i] - beta[i]
+        if dt > 0.0:
+            measured = (momentum[i] - state[0, i]) / dt - 0.5 * (beta[i] + state[1, i])
+            estimate[i] = torques[i] - math.expm1(-gain[i] * dt) * (measured - torques[i])
+        if not (math.isfinite(momentum[i]) and math.isfinite(beta[i])
+                and math.isfinite(estimate[i])):
+            return False
+    for i in range(n):
+        state[0, i] = momentum[i]
+        state[1, i] = beta[i]
+        torques[i] = estimate[i]
+    return True
+
+
+@njit(inline='always')
 def _clip(tau, limits, saturated):
     """Clip tau to +-limits, flag the clipped joints; return their count, -1 if not finite."""
     for i in range(tau.shape[0]):

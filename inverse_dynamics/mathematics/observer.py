@@ -1,0 +1,272 @@
+# Copyright 2026 The inverse_dynamics Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+External joint torques from the efforts the joints report: a first-order momentum observer.
+
+Legend (SI units): q, qd joint positions [rad | m] and velocities [rad/s | m/s]; tau_m the
+efforts the joints report [N m | N] (torque sensors, or motor current x torque constant x gear
+ratio); tau_f = viscous qd + coulomb tanh(qd / s) the model's friction; M(q) (with the drives'
+armature), C(q, qd), g(q) as in :mod:`inverse_dynamics.mathematics.dynamics`; tau_ext the
+efforts of the environment on the arm, M qdd + C qd + g = tau_m - tau_f + tau_ext; a force F on
+a frame of the arm gives tau_ext = J^T F. K the per-joint gain [1/s].
+
+The observer (De Luca, Mattone 2005; Haddadin, De Luca, Albu-Schaeffer, "Robot Collisions: A
+Survey on Detection, Isolation, and Identification", IEEE T-RO 2017, sec. IV): with the
+momentum p = M(q) qd, whose derivative is pd = tau_m - tau_f + C^T qd - g + tau_ext,
+
+    r(t) = K (p(t) - p(0) - integral_0^t (tau_m - tau_f + C^T qd - g + r) ds),
+
+so that rd = K (tau_ext - r): each joint's r follows tau_ext through a first-order lag of time
+constant 1 / K, without the joint accelerations. Between two samples it is taken exactly for
+the mean external effort over the step, w = (p_k - p_{k-1}) / dt - (beta_k + beta_{k-1}) / 2
+with beta = tau_m - tau_f + C^T qd - g (the trapezoidal rule): r_k = r_{k-1} + (1 -
+exp(-K dt)) (w - r_{k-1}), stable for any dt and gain. Per sample it costs two passes over the
+chain and no matrix: p and dM/dt qd by the forward-mode mass product, C qd + g + tau_f by the
+RNEA at qdd = 0, and C^T qd = dM/dt qd - C qd.
+
+The steps come from the sample times with the differentiator's rules
+(:class:`~inverse_dynamics.mathematics.differentiation.Differentiator`): a stamp that goes
+backwards, repeats, or follows the previous one by more than the gap limit restarts the
+observer at that sample (r = 0), and says why. The wrench at a frame that explains r is its
+damped least-squares solution of J^T F = r (:func:`external_wrench`).
+"""
+
+import math
+from typing import Optional
+
+from inverse_dynamics.mathematics.differentiation import Differentiator
+from inverse_dynamics.mathematics.dynamics import (
+    frame_axes, frame_placement, named_frame, prepare)
+from inverse_dynamics.mathematics.kernels import _frame_wrench, _observer_step, register_kernels
+from inverse_dynamics.mathematics.model import make_joint, make_model, RobotModel
+import numpy as np
+
+# Damping of the least-squares wrench [m | 1, as J's rows]: it shrinks the wrench along a
+# direction of J whose singular value is s by s^2 / (s^2 + damping^2) (a relative bias of 4e-8
+# at s = 0.05), and bounds the gain of r into a singular direction to 1 / (2 damping).
+DEFAULT_DAMPING = 1e-5
+
+
+def check_gain(model: RobotModel, gain, name: str = 'gain') -> np.ndarray:
+    """
+    Return the observer gain as one value per joint [1/s], or raise ValueError naming it.
+
+    :param model: the robot.
+    :param gain: a number, or one number per joint, each finite and > 0.
+    :param name: what to call it in messages.
+    :return: a new float64 array of shape (dof,).
+    """
+    values = np.atleast_1d(np.asarray(gain, dtype=object))
+    if values.ndim != 1 or len(values) not in (1, model.dof):
+        raise ValueError(f'{name}: expected a number or {model.dof} numbers (joints '
+                         f'{", ".join(model.joint_names)}), got {gain!r}')
+    checked = []
+    for value in values:
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer,
+                                                             np.floating)):
+            raise ValueError(f'{name}: must be a number [1/s], got {value!r}')
+        value = float(value)
+        if not (math.isfinite(value) and value > 0.0):
+            raise ValueError(f'{name}: must be finite and > 0 [1/s], got {value!r}')
+        checked.append(value)
+    return np.array(checked * (model.dof if len(checked) == 1 else 1))
+
+
+def _state_vector(model: RobotModel, name: str, value) -> np.ndarray:
+    try:
+        array = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name}: expected {model.dof} numbers, got {value!r}') from None
+    if array.shape != (model.dof,):
+        raise ValueError(f'{name}: expected {model.dof} values for joints '
+                         f'{", ".join(model.joint_names)}, got shape {array.shape}')
+    if not np.isfinite(array).all():
+        raise ValueError(f'{name}: values must be finite, got {array.tolist()}')
+    return array
+
+
+class MomentumObserver:
+    """
+    The external joint efforts r of a robot, sample by sample, from q, qd and measured efforts.
+
+    ``update(t, q, qd, effort)`` returns r [N m | N] per model joint; ``reset()`` starts over.
+    r excludes what the model knows the joints exert: its armature (in M) and its friction
+    (taken off the efforts), so the efforts must be what the joints exert on their links.
+    """
+
+    def __init__(self, model: RobotModel, gain, max_gap: float = 0.0):
+        """
+        Start with no sample: the first one starts the observer with r = 0.
+
+        :param model: the robot.
+        :param gain: K [1/s]: one number, or one per joint; r follows the external efforts
+            with time constant 1 / K.
+        :param max_gap: largest step between sample times [s] to integrate across; 0:
+            automatic, as the differentiator's (5 times the median step); ``math.inf``: none.
+        :raises ValueError: for a gain that is not positive and finite, or a bad max_gap.
+        """
+        self.model = model
+        self._prepared = prepare(model)
+        self._gain = check_gain(model, gain)
+        self._clock = Differentiator(model.dof, 0.0, self._check_gap(max_gap))
+        self._state = np.zeros((2, model.dof))
+        self._torques = np.zeros(model.dof)
+        self._started = False
+        self.restart: Optional[str] = None
+        self.stamp_ns: Optional[int] = None
+
+    @staticmethod
+    def _check_gap(max_gap) -> float:
+        if (isinstance(max_gap, bool) or not isinstance(max_gap, (int, float))
+                or math.isnan(max_gap) or max_gap < 0.0):
+            raise ValueError(f'max_gap: must be a number >= 0 [s] (0: automatic), got '
+                             f'{max_gap!r}')
+        return float(max_gap)
+
+    @property
+    def gain(self) -> np.ndarray:
+        """Return K [1/s] per joint (a copy)."""
+        return self._gain.copy()
+
+    @gain.setter
+    def gain(self, gain):
+        """Change K [1/s] (one number or one per joint) from the next sample on; r is kept."""
+        self._gain = check_gain(self.model, gain)
+
+    @property
+    def max_gap(self) -> Optional[float]:
+        """Return the step between sample times [s] beyond which the observer restarts now."""
+        return self._clock.gap_limit
+
+    @max_gap.setter
+    def max_gap(self, max_gap: float):
+        """Change the gap limit [s] (0: automatic, ``math.inf``: none) without restarting."""
+        self._clock.configure(0.0, self._check_gap(max_gap))
+
+    @property
+    def external_torques(self) -> np.ndarray:
+        """Return the latest r [N m | N] per model joint (owned by the observer: copy to keep)."""
+        return self._torques
+
+    @property
+    def started(self) -> bool:
+        """Return whether a sample has been taken since the start or the last reset."""
+        return self._started
+
+    def reset(self):
+        """Forget every sample: the next one starts the observer again with r = 0."""
+        self._started = False
+        self._torques[:] = 0.0
+        self.restart = None
+
+    def update(self, t, q, qd, effort) -> np.ndarray:
+        """
+        Take one sample and return the external efforts r.
+
+        :param t: the sample's time [s] (resolved to 1 ns, as header stamps are).
+        :param q: joint positions [rad | m], model joint order.
+        :param qd: joint velocities [rad/s | m/s].
+        :param effort: the efforts the joints exert [N m | N].
+        :return: r [N m | N], a new array of shape (dof,); zero at the first sample and
+            after a restart, whose reason is then :attr:`restart`.
+        :raises ValueError: for a bad time or vector (naming it), or dynamics that overflow.
+        """
+        if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) \
+                or not math.isfinite(t):
+            raise ValueError(f't: must be a finite number [s], got {t!r}')
+        model = self.model
+        vectors = [_state_vector(model, name, value)
+                   for name, value in (('q', q), ('qd', qd), ('effort', effort))]
+        if not self.advance(int(round(float(t) * 1e9)), *vectors):
+            raise ValueError(f'effort, q, qd: the observer overflowed at t = {t!r} (values too '
+                             'large for float64); the sample is ignored')
+        return self._torques.copy()
+
+    def advance(self, stamp_ns: int, q, qd, effort) -> bool:
+        """
+        Take one sample (unchecked: float64 arrays of length dof, finite; the hot path).
+
+        :param stamp_ns: the sample time [ns].
+        :param q: joint positions [rad | m].
+        :param qd: joint velocities [rad/s | m/s].
+        :param effort: the efforts the joints exert [N m | N].
+        :return: false if the result would not be finite: then the sample is not taken and
+            nothing changes; :attr:`external_torques` holds r otherwise.
+        """
+        clock = self._clock
+        restart = clock.step(stamp_ns)
+        dt = clock.dt if self._started and restart is None else 0.0
+        if not _observer_step(self._prepared.packed, self.model.gravity, q, qd, effort,
+                              self._gain, dt, self._state, self._torques):
+            return False
+        clock.commit()
+        self.restart = restart if self._started else None
+        self._started = True
+        self.stamp_ns = stamp_ns
+        return True
+
+
+def external_wrench(model: RobotModel, q, external_torques, frame: str = '',
+                    axes: str = 'frame', damping: float = DEFAULT_DAMPING) -> np.ndarray:
+    """
+    Return the wrench at a frame that best explains external joint efforts r.
+
+    The damped least-squares solution of J^T F = r, F = (J J^T + damping^2 E)^-1 J r, J the
+    frame's Jacobian (:func:`~inverse_dynamics.mathematics.dynamics.frame_jacobian`): the
+    force [N] and torque [N m] that the environment exerts on the arm at the frame's origin,
+    when the contact is on that frame's link or beyond. With six independent joints it is
+    the wrench itself (to the damping's bias); with fewer, the smallest one that explains r.
+
+    :param model: the robot.
+    :param q: joint positions [rad | m].
+    :param external_torques: r [N m | N] (a :class:`MomentumObserver`'s).
+    :param frame: a frame fixed to a link (a joint's, or a URDF link such as ``tool0``; empty:
+        the last joint's); not one fixed to the base.
+    :param axes: ``frame`` for the frame's axes, ``base`` for the base's.
+    :param damping: > 0 [m | 1]; 0 only where J has full rank.
+    :return: (fx, fy, fz, tx, ty, tz) [N, N m].
+    :raises ValueError: for an unknown or base-fixed frame, bad axes, vectors or damping, or a
+        singular system with damping 0.
+    """
+    found = named_frame(model, frame)
+    if found.joint < 0:
+        raise ValueError(f'frame: {frame!r} is fixed to the base: no joint moves it, so no '
+                         'wrench there is seen in the joint efforts')
+    in_frame_axes = frame_axes(axes)
+    if isinstance(damping, bool) or not isinstance(damping, (int, float)) \
+            or not (math.isfinite(damping) and damping >= 0.0):
+        raise ValueError(f'damping: must be a finite number >= 0, got {damping!r}')
+    q = _state_vector(model, 'q', q)
+    torques = _state_vector(model, 'external_torques', external_torques)
+    wrench = np.empty(6)
+    if not _frame_wrench(prepare(model).packed, q, found.joint, frame_placement(found),
+                         in_frame_axes, torques, float(damping), wrench):
+        raise ValueError(f'damping: 0 at a singular configuration of frame {frame!r}: J J^T '
+                         'has no inverse; use damping > 0')
+    return wrench
+
+
+def _compile():
+    model = make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)], source='<compile>')
+    observer = MomentumObserver(model, 1.0)
+    vector = np.zeros(1)
+    for stamp in (0, 1000):
+        observer.advance(stamp, vector, vector, vector)
+    wrench = np.empty(6)
+    _frame_wrench(prepare(model).packed, vector, 0, frame_placement(model.frames['j']), True,
+                  vector, 1.0, wrench)
+
+
+register_kernels((_observer_step, _frame_wrench), _compile)
