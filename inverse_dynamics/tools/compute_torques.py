@@ -21,11 +21,14 @@ Usage::
         --position=0.8727,0.5236,0.15,1.5708,-0.5236,0.1745 --velocity=0.2,0.3,0,0,0,0
     compute_torques --params-file config/seed_robot.yaml --symbolic [--symbolic-parameters]
         [--latex | --json] [--jacobians]
+    compute_torques --params-file ur5_robot.urdf --position=0,-1,1,0,1,0 --jacobian --frame tool0
 
 Values are comma-separated, in model joint order, in rad and m (``--degrees``: revolute joints
 in degrees); omitted velocities and accelerations are zero. ``--symbolic`` derives M(q),
 C(q, qd) and g(q) in closed form instead (:mod:`inverse_dynamics.mathematics.symbolic`, sympy);
-``--jacobians`` adds each link's centre-of-mass Jacobians. Never imports ROS.
+``--jacobians`` adds each link's centre-of-mass Jacobians; ``--jacobian`` the 6 x N Jacobian of
+a frame (``--frame``: a joint's, or with a URDF a link fixed to one at an offset). Never
+imports ROS.
 """
 
 import argparse
@@ -35,12 +38,13 @@ import sys
 
 from inverse_dynamics.mathematics import symbolic
 from inverse_dynamics.mathematics.dynamics import (
-    friction_vector, gravity_vector, inverse_dynamics, mass_and_coriolis, TIP_FRAMES, tip_jacobian,
-    wrench_efforts)
+    frame_jacobian, friction_vector, gravity_vector, inverse_dynamics, mass_and_coriolis,
+    named_frame, TIP_FRAMES, wrench_efforts)
 from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
 from inverse_dynamics.mathematics.kinematics import kinematics_dict, kinematics_text
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings
 from inverse_dynamics.robot_files.params_file import load_model
+from inverse_dynamics.robot_files.urdf import model_from_urdf
 from inverse_dynamics.tools.cli import ArgumentParser, fail, join_negative_values
 import numpy as np
 
@@ -73,7 +77,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "at one state (M with the drives' armature, the payload of the robot file).",
         epilog='Values are comma-separated, e.g. --position=-0.5,0.2 (units: rad, m, s).')
     parser.add_argument('--params-file', required=True, metavar='FILE',
-                        help="robot parameter YAML file (the node's --params-file)")
+                        help="robot parameter YAML file (the node's --params-file), or a URDF "
+                        '(a .urdf file: its chain from the root to the single leaf, its links '
+                        'as frames)')
     parser.add_argument('--position', metavar='Q',
                         help='joint positions, comma-separated, model joint order [rad | m] '
                         '(required, except with --symbolic)')
@@ -92,8 +98,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the wrench's axes: the last joint frame's (tip, default) or the "
                         "base's")
     parser.add_argument('--jacobian', action='store_true',
-                        help="also print J, the last joint frame origin's 6 x N geometric "
-                        'Jacobian (linear rows first), in --wrench-frame axes')
+                        help="also print J, the 6 x N geometric Jacobian of --frame's origin "
+                        "(linear rows first), in --wrench-frame axes (tip: the frame's own)")
+    parser.add_argument('--frame', metavar='NAME', default='',
+                        help="with --jacobian: the frame (a joint's, or with a URDF a link "
+                        "fixed to one, such as tool0; default: the last joint's)")
     parser.add_argument('--jacobians', action='store_true',
                         help="also print each link's frame, centre of mass p_i and its linear "
                         'and angular Jacobians Jv_i, Jw_i (3 x N, base axes), as the seed '
@@ -119,13 +128,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 # Options of the numeric output that --symbolic does not take.
 _NUMERIC_ONLY = ('position', 'velocity', 'acceleration', 'wrench', 'degrees', 'jacobian',
-                 'precision')
+                 'frame', 'precision')
 
 
 def _check_combination(parser, args) -> None:
     """Exit with a usage error for options that do not go together."""
     if args.symbolic:
-        given = [name for name in _NUMERIC_ONLY if getattr(args, name) not in (None, False)]
+        given = [name for name in _NUMERIC_ONLY
+                 if getattr(args, name) not in (None, False, '')]
         if given:
             parser.error(f'--{given[0]}: not used with --symbolic (the closed form holds every '
                          'state)')
@@ -134,9 +144,23 @@ def _check_combination(parser, args) -> None:
         return
     if args.position is None:
         parser.error('the following arguments are required: --position (or --symbolic)')
+    if args.frame and not args.jacobian:
+        parser.error('--frame: only with --jacobian')
     for name in ('symbolic_parameters', 'latex'):
         if getattr(args, name):
             parser.error(f'--{name.replace("_", "-")}: only with --symbolic')
+
+
+def _load(path: str):
+    """Return the model of a robot parameter file, or of a URDF (a ``.urdf`` file)."""
+    if not path.lower().endswith('.urdf'):
+        return load_model(path)
+    try:
+        with open(path, 'rb') as stream:
+            xml = stream.read()
+    except OSError as error:
+        raise ConfigError(f'{path}: cannot read the URDF: {error.strerror}') from error
+    return model_from_urdf(xml, source=path)
 
 
 def _progress(line: str) -> None:
@@ -186,14 +210,14 @@ def main(argv=None) -> int:
         return fail(PROGRAM, '--precision: must be >= 0')
     if args.symbolic:
         try:
-            model = load_model(args.params_file)
+            model = _load(args.params_file)
             for warning in model_warnings(model):
                 print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
             return _symbolic(args, model)
         except ConfigError as error:
             return fail(PROGRAM, error)
     try:
-        model = load_model(args.params_file)
+        model = _load(args.params_file)
         zeros = ','.join(['0'] * model.dof)
         joints = f'joints {", ".join(model.joint_names)}'
         q = _parse_values(args.position, 'position', model.dof, joints)
@@ -201,6 +225,10 @@ def main(argv=None) -> int:
         qdd = _parse_values(args.acceleration or zeros, 'acceleration', model.dof, joints)
         wrench = None if args.wrench is None else _parse_values(
             args.wrench, 'wrench', 6, 'fx, fy, fz [N], tx, ty, tz [N m]')
+        try:
+            named_frame(model, args.frame)
+        except ValueError as error:
+            raise ConfigError(f'--{error}') from error
     except ConfigError as error:
         return fail(PROGRAM, error)
     for warning in model_warnings(model):
@@ -224,7 +252,8 @@ def main(argv=None) -> int:
         tau = tau + from_wrench
     results.append(('tau', 'tau', tau))
     if args.jacobian:
-        results.append(('J', 'jacobian', tip_jacobian(model, q, args.wrench_frame)))
+        axes = 'frame' if args.wrench_frame == 'tip' else 'base'
+        results.append(('J', 'jacobian', frame_jacobian(model, q, args.frame, axes)))
     if args.json:
         document = {'joint_names': list(model.joint_names)}
         document.update((key, value.tolist()) for _, key, value in results)

@@ -14,6 +14,7 @@
 
 """The compute_torques command line tool, end to end as a subprocess."""
 
+import importlib.metadata
 import json
 from pathlib import Path
 import subprocess
@@ -188,6 +189,55 @@ def test_wrench_and_jacobian():
     lines = text.stdout.splitlines()
     assert lines[lines.index('J =') + 1].startswith('[[')
     assert any(line.startswith('J^T w = ') for line in lines)
+
+
+UR5 = str(Path(importlib.metadata.distribution('example-robot-data').locate_file(
+    'cmeel.prefix/share/example-robot-data/robots')) / 'ur_description/urdf/ur5_robot.urdf')
+
+
+def test_the_jacobian_of_a_urdf_link_at_an_offset_from_its_joint():
+    import pinocchio as pin
+
+    q = [0.3, -1.1, 1.4, -0.2, 0.9, 0.4]
+    reference = pin.buildModelFromUrdf(UR5)
+    data = reference.createData()
+    pin.computeJointJacobians(reference, data, np.array(q))
+    pin.updateFramePlacements(reference, data)
+    for axes, kind in (('tip', pin.ReferenceFrame.LOCAL),
+                       ('base', pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)):
+        result = run('--params-file', UR5, '--position=' + ','.join(map(str, q)), '--jacobian',
+                     '--frame', 'tool0', '--wrench-frame', axes, '--json')
+        assert result.returncode == 0, result.stderr
+        expected = pin.getFrameJacobian(reference, data, reference.getFrameId('tool0'), kind)
+        np.testing.assert_allclose(json.loads(result.stdout)['jacobian'], expected, rtol=0,
+                                   atol=1e-12)
+    # A joint's frame without a URDF; the last joint's by default.
+    from inverse_dynamics import frame_jacobian, load_model
+
+    model = load_model(seed_case.SEED_FILE)
+    for frame in ('joint3', ''):
+        result = run('--params-file', SEED, POSITION, '--jacobian', '--frame', frame, '--json')
+        assert result.returncode == 0, result.stderr
+        np.testing.assert_allclose(json.loads(result.stdout)['jacobian'],
+                                   frame_jacobian(model, seed_case.Q, frame, 'frame'), rtol=0,
+                                   atol=1e-15)
+
+
+@pytest.mark.parametrize('args, code, message', [
+    (['--params-file', SEED, POSITION, '--jacobian', '--frame', 'tool0'], 1,
+     "compute_torques: error: --frame: 'tool0' is not a frame of "),
+    (['--params-file', SEED, POSITION, '--frame', 'joint2'], 2,
+     'compute_torques: error: --frame: only with --jacobian'),
+    (['--params-file', SEED, '--symbolic', '--frame', 'joint2'], 2,
+     'compute_torques: error: --frame: not used with --symbolic'),
+    (['--params-file', 'missing.urdf', POSITION], 1,
+     'compute_torques: error: missing.urdf: cannot read the URDF: No such file or directory'),
+])
+def test_bad_frames_and_urdfs_say_what_is_wrong(args, code, message):
+    result = run(*args)
+    assert result.returncode == code
+    assert result.stderr.splitlines()[-1].startswith(message)
+    assert 'Traceback' not in result.stderr
 
 
 def test_a_wrench_of_the_wrong_length_says_what_it_takes():
