@@ -120,6 +120,9 @@ JOINT_KEYS = (
              'Coulomb friction [N m | N], >= 0: adds coulomb tanh(qd / smoothing_velocity).'),
     ModelKey('friction.smoothing_velocity', DEFAULT_SMOOTHING_VELOCITY,
              "Velocity scale [rad/s | m/s] of the Coulomb term's tanh, > 0."),
+    ModelKey('collision_threshold', 0.0,
+             'Collision threshold [N m | N], >= 0: an external effort (external_torques) '
+             'beyond +-this is a collision (0: this joint does not trigger one).'),
 )
 _JOINT_KEY_NAMES = tuple(key.name for key in JOINT_KEYS)
 _PLAIN_JOINT_KEY_NAMES = tuple(name for name in _JOINT_KEY_NAMES
@@ -255,6 +258,7 @@ class Joint:
     viscous_friction: float = 0.0
     coulomb_friction: float = 0.0
     smoothing_velocity: float = DEFAULT_SMOOTHING_VELOCITY
+    collision_threshold: float = 0.0
 
     @property
     def is_prismatic(self) -> bool:
@@ -314,6 +318,11 @@ class RobotModel:
     def effort_limits(self) -> np.ndarray:
         """Return the per-joint effort limits [N m or N]; ``inf`` where none is set."""
         return np.array([joint.effort_limit for joint in self.joints])
+
+    @property
+    def collision_thresholds(self) -> np.ndarray:
+        """Return the per-joint collision thresholds [N m or N]; 0 where a joint never triggers."""
+        return np.array([joint.collision_threshold for joint in self.joints])
 
     @property
     def revolute_mask(self) -> np.ndarray:
@@ -440,7 +449,7 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
                origin_rpy=(0.0, 0.0, 0.0), com=(0.0, 0.0, 0.0), inertia=None,
                effort_limit=math.inf, armature=0.0, viscous_friction=0.0,
                coulomb_friction=0.0, smoothing_velocity=DEFAULT_SMOOTHING_VELOCITY,
-               source: str = '<values>') -> Joint:
+               collision_threshold=0.0, source: str = '<values>') -> Joint:
     """
     Return a validated :class:`Joint` of raw values (numbers, lists or arrays).
 
@@ -458,6 +467,8 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
     :param viscous_friction: [N m s/rad | N s/m], >= 0.
     :param coulomb_friction: [N m | N], >= 0.
     :param smoothing_velocity: [rad/s | m/s], > 0: the scale of the Coulomb term's tanh.
+    :param collision_threshold: [N m | N], >= 0: the external effort beyond which the
+        external-torque observer reports a collision (0: never).
     :param source: what to call the values in error messages (a file name).
     :return: the joint, with read-only arrays.
     :raises ConfigError: naming ``<source>: <name>.<key>``.
@@ -495,6 +506,7 @@ def make_joint(name: str, joint_type, axis, mass, origin_xyz=(0.0, 0.0, 0.0),
         viscous_friction=_non_negative(viscous_friction, where('friction.viscous')),
         coulomb_friction=_non_negative(coulomb_friction, where('friction.coulomb')),
         smoothing_velocity=smoothing_velocity,
+        collision_threshold=_non_negative(collision_threshold, where('collision_threshold')),
     )
 
 
@@ -738,6 +750,8 @@ def model_to_parameters(model: RobotModel) -> Dict[str, Any]:
             entry['friction'] = {'viscous': joint.viscous_friction,
                                  'coulomb': joint.coulomb_friction,
                                  'smoothing_velocity': joint.smoothing_velocity}
+        if joint.collision_threshold:
+            entry['collision_threshold'] = joint.collision_threshold
         tree[joint.name] = entry
     payload = model.payload
     if payload is not None:

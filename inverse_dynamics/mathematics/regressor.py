@@ -435,4 +435,6 @@ def model_from_parameter_vector(model: RobotModel, pi) -> RobotModel:
                            for entry, key in _MODEL_INERTIA_KEYS.items()})
         if math.isfinite(joint.effort_limit):
             parameters[f'{name}.effort_limit'] = joint.effort_limit
+        if joint.collision_threshold:
+            parameters[f'{name}.collision_threshold'] = joint.collision_threshold
     return model_from_parameters(parameters, source=PARAMETER_VECTOR_SOURCE)

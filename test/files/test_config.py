@@ -108,6 +108,10 @@ MALFORMED = [
      'shoulder.inertia: must be zero for a massless link'),
     ('zero effort limit', _changed('shoulder.effort_limit', 0.0),
      'shoulder.effort_limit: must be > 0, got 0.0'),
+    ('negative collision threshold', _changed('shoulder.collision_threshold', -2.0),
+     'shoulder.collision_threshold: must be >= 0, got -2.0'),
+    ('collision threshold not a number', _changed('slide.collision_threshold', 'high'),
+     "slide.collision_threshold: must be a number, got 'high'"),
     ('data for an unlisted joint', _changed('elbow', {'type': 'revolute'}),
      'elbow.type: unknown parameter (not a joint listed in joints'),
     # Finite values whose dynamics would overflow float64 (the documented 1e9 bound).
@@ -297,6 +301,17 @@ def test_model_to_parameters_reads_back_directly(name):
     model = load_model(CONFIG / name)
     again = model_from_parameters(model_to_parameters(model), 'again')
     assert model_to_parameters(again) == model_to_parameters(model)
+
+
+def test_collision_thresholds_default_to_zero_and_read_back():
+    model = load_model(CONFIG / 'planar_2r.yaml')
+    np.testing.assert_array_equal(model.collision_thresholds, [0.0, 0.0])
+    assert 'collision_threshold' not in model_to_parameters(model)['elbow']
+    tree = model_to_parameters(model)
+    tree['elbow']['collision_threshold'] = 4.5
+    again = model_from_parameters(tree, 'again')
+    np.testing.assert_array_equal(again.collision_thresholds, [0.0, 4.5])
+    assert model_to_parameters(again)['elbow']['collision_threshold'] == 4.5
 
 
 @pytest.mark.parametrize('name', ['seed_robot.yaml', 'seed_robot_rigid.yaml', 'planar_2r.yaml'])
