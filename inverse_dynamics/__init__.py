@@ -73,6 +73,7 @@ _LAZY = {
     'model_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'parameters_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'forward_kinematics': 'inverse_dynamics.mathematics.kinematics',
+    'CollisionDetector': 'inverse_dynamics.mathematics.observer',
     'external_wrench': 'inverse_dynamics.mathematics.observer',
     'MomentumObserver': 'inverse_dynamics.mathematics.observer',
     'model_from_parameter_vector': 'inverse_dynamics.mathematics.regressor',
@@ -118,6 +119,7 @@ def __dir__():
 
 __all__ = [
     'closed_loop',
+    'CollisionDetector',
     'complete',
     'ConfigError',
     'convert_urdf',

@@ -613,7 +613,8 @@ def _frame_wrench(packed, q, joint, placement, in_frame_axes, torques, damping, 
 
     w = (J J^T + damping^2 E)^-1 J torques, computed as J (J^T J + damping^2 E)^-1 torques when
     the chain has at most six joints (the smaller system; the two are equal). Return false if
-    the system is not positive definite (damping 0 at a singular configuration).
+    the system is not positive definite (damping 0 at a singular configuration) or the wrench
+    not finite (overflow).
     """
     n = q.shape[0]
     jacobian = np.empty((6, n))
@@ -631,12 +632,14 @@ def _frame_wrench(packed, q, joint, placement, in_frame_axes, torques, damping, 
         solution = torques.copy()
         if not _solve_positive_definite(gram, solution):
             return False
+        finite = True
         for k in range(6):
             total = 0.0
             for j in range(n):
                 total += jacobian[k, j] * solution[j]
             wrench[k] = total
-        return True
+            finite = finite and math.isfinite(total)
+        return finite
     gram = np.empty((6, 6))
     for i in range(6):
         for j in range(6):
@@ -653,9 +656,11 @@ def _frame_wrench(packed, q, joint, placement, in_frame_axes, torques, damping, 
         solution[i] = total
     if not _solve_positive_definite(gram, solution):
         return False
+    finite = True
     for k in range(6):
         wrench[k] = solution[k]
-    return True
+        finite = finite and math.isfinite(solution[k])
+    return finite
 
 
 @njit(**_JIT)

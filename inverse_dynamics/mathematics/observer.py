@@ -40,9 +40,12 @@ The steps come from the sample times with the differentiator's rules
 (:class:`~inverse_dynamics.mathematics.differentiation.Differentiator`): a stamp that goes
 backwards, repeats, or follows the previous one by more than the gap limit restarts the
 observer at that sample (r = 0), and says why. The wrench at a frame that explains r is its
-damped least-squares solution of J^T F = r (:func:`external_wrench`).
+damped least-squares solution of J^T F = r (:func:`external_wrench`). A collision is an r
+beyond a joint's threshold (:class:`CollisionDetector`): it lasts until every joint has been
+within its threshold for a hold time.
 """
 
+from dataclasses import dataclass
 import math
 from typing import Optional
 
@@ -51,6 +54,7 @@ from inverse_dynamics.mathematics.dynamics import (
     frame_axes, frame_placement, named_frame, prepare)
 from inverse_dynamics.mathematics.kernels import _frame_wrench, _observer_step, register_kernels
 from inverse_dynamics.mathematics.model import make_joint, make_model, RobotModel
+from numba import njit
 import numpy as np
 
 # Damping of the least-squares wrench [m | 1, as J's rows]: it shrinks the wrench along a
@@ -253,12 +257,139 @@ def external_wrench(model: RobotModel, q, external_torques, frame: str = '',
     wrench = np.empty(6)
     if not _frame_wrench(prepare(model).packed, q, found.joint, frame_placement(found),
                          in_frame_axes, torques, float(damping), wrench):
-        raise ValueError(f'damping: 0 at a singular configuration of frame {frame!r}: J J^T '
-                         'has no inverse; use damping > 0')
+        if damping == 0.0:
+            raise ValueError(f'damping: 0 at a singular configuration of frame {frame!r}: J J^T '
+                             'has no inverse; use damping > 0')
+        raise ValueError(f'external_torques: the wrench overflowed (values too large for '
+                         f'float64): {torques.tolist()}')
     return wrench
 
 
+@njit(cache=True)
+def _beyond(values, limits):
+    """
+    Return (the joint farthest beyond its limit, or -1, and the largest |value|).
+
+    Farthest: the largest |value| / limit among the joints with 0 < limit < |value|.
+    """
+    joint = -1
+    ratio = 0.0
+    largest = 0.0
+    for i in range(values.shape[0]):
+        magnitude = abs(values[i])
+        if magnitude > largest:
+            largest = magnitude
+        limit = limits[i]
+        if 0.0 < limit < magnitude and magnitude / limit > ratio:
+            ratio = magnitude / limit
+            joint = i
+    return joint, largest
+
+
+@dataclass
+class Collision:
+    """
+    One collision: from the first sample beyond a threshold until all were within for the hold.
+
+    ``joint``, ``value`` [N m | N] and ``time`` [s]: the joint farthest beyond its threshold at
+    the first sample, its r, and that sample's time; ``peak_joint`` and ``peak_value``: the
+    joint and r farthest beyond its threshold (relative to it) while it lasted; ``end`` [s]: the
+    time of the sample that ended it (None while it goes on).
+    """
+
+    joint: str
+    value: float
+    threshold: float
+    time: float
+    peak_joint: str
+    peak_value: float
+    end: Optional[float] = None
+
+
+class CollisionDetector:
+    """
+    Collisions from external efforts r and per-joint thresholds, sample by sample.
+
+    A collision starts at the first sample where some joint's |r| exceeds its threshold (a
+    threshold of 0: that joint never triggers) and ends at the first sample at which every joint
+    has been within its threshold for ``hold`` seconds. :meth:`update` says when either happens;
+    :attr:`active`, :attr:`current` and :attr:`collisions` hold the state.
+    """
+
+    def __init__(self, joint_names, thresholds, hold: float):
+        """
+        Start with no collision.
+
+        :param joint_names: the joints, in the order of r.
+        :param thresholds: one threshold [N m | N] >= 0 per joint (0: never triggers).
+        :param hold: [s] >= 0, how long all must be within their thresholds to end one.
+        :raises ValueError: naming a bad threshold or hold.
+        """
+        self.joint_names = tuple(joint_names)
+        self.active = False
+        self.current: Optional[Collision] = None  # the collision going on, or the last one
+        self.collisions = 0
+        self.largest = 0.0  # the largest |r| of the last sample
+        self._below_since = None
+        self.configure(thresholds, hold)
+
+    def configure(self, thresholds, hold: float):
+        """Change the thresholds [N m | N] and the hold [s] (a collision going on goes on)."""
+        limits = np.array(thresholds, dtype=float).reshape(-1)
+        if limits.shape != (len(self.joint_names),) or not np.isfinite(limits).all() \
+                or (limits < 0.0).any():
+            raise ValueError(f'collision thresholds: expected {len(self.joint_names)} finite '
+                             f'numbers >= 0, got {np.asarray(thresholds).tolist()!r}')
+        if isinstance(hold, bool) or not isinstance(hold, (int, float)) \
+                or not (math.isfinite(hold) and hold >= 0.0):
+            raise ValueError(f'collision hold: must be a finite number >= 0 [s], got {hold!r}')
+        self.thresholds = limits
+        self.hold_ns = float(hold) * 1e9
+
+    def reset(self):
+        """End a collision going on without an event (the observer started over)."""
+        self.active = False
+        self._below_since = None
+
+    def update(self, stamp_ns: int, torques) -> Optional[str]:
+        """
+        Take one sample of r; return ``started`` or ``ended`` when a collision does, else None.
+
+        :param stamp_ns: the sample time [ns].
+        :param torques: r [N m | N], a float64 array in joint order.
+        :return: the change at this sample, if any; :attr:`current` describes the collision.
+        """
+        joint, self.largest = _beyond(torques, self.thresholds)
+        if joint >= 0:
+            self._below_since = None
+            if not self.active:
+                self.active = True
+                self.collisions += 1
+                name, value = self.joint_names[joint], float(torques[joint])
+                self.current = Collision(name, value, float(self.thresholds[joint]),
+                                         stamp_ns * 1e-9, name, value)
+                self._peak = abs(value) / self.thresholds[joint]
+                return 'started'
+            ratio = abs(torques[joint]) / self.thresholds[joint]
+            if ratio > self._peak:
+                self._peak = ratio
+                self.current.peak_joint = self.joint_names[joint]
+                self.current.peak_value = float(torques[joint])
+            return None
+        if not self.active:
+            return None
+        if self._below_since is None or stamp_ns < self._below_since:
+            self._below_since = stamp_ns
+        if stamp_ns - self._below_since >= self.hold_ns:
+            self.active = False
+            self._below_since = None
+            self.current.end = stamp_ns * 1e-9
+            return 'ended'
+        return None
+
+
 def _compile():
+    _beyond(np.zeros(1), np.zeros(1))
     model = make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)], source='<compile>')
     observer = MomentumObserver(model, 1.0)
     vector = np.zeros(1)
@@ -269,4 +400,4 @@ def _compile():
                   vector, 1.0, wrench)
 
 
-register_kernels((_observer_step, _frame_wrench), _compile)
+register_kernels((_observer_step, _frame_wrench, _beyond), _compile)

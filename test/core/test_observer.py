@@ -321,3 +321,51 @@ def test_bad_samples_are_refused_and_leave_no_trace(sample, message):
     with pytest.raises(ValueError, match=message):
         observer.update(*sample)
     assert not observer.started
+
+
+def test_a_collision_lasts_from_the_first_sample_over_until_all_were_within_for_the_hold():
+    from inverse_dynamics.mathematics.observer import CollisionDetector
+
+    detector = CollisionDetector(('a', 'b', 'c'), [2.0, 0.0, 5.0], hold=0.003)
+    # (time [ms], r, expected change, expected active)
+    samples = [
+        (0, [1.9, 100.0, 4.9], None, False),      # b never triggers (threshold 0)
+        (1, [-2.5, 0.0, 6.0], 'started', True),   # both over, a farther: 1.25 x (c 1.2 x)
+        (2, [0.0, 0.0, 9.0], None, True),         # the peak: c at 1.8 x its threshold
+        (3, [0.0, 0.0, 0.0], None, True),         # within: the hold starts
+        (5, [1.0, 0.0, 1.0], None, True),         # 2 ms within
+        (6, [1.0, 0.0, 1.0], 'ended', False),     # 3 ms within: over
+        (7, [0.0, 0.0, -5.5], 'started', True),   # a second one
+        (8, [0.0, 0.0, 0.0], None, True),
+        (7, [0.0, 0.0, 0.0], None, True),         # time went back: the hold starts again
+        (9, [0.0, 0.0, 0.0], None, True),
+        (10, [0.0, 0.0, 0.0], 'ended', False),
+    ]
+    for milliseconds, torques, change, active in samples:
+        assert detector.update(milliseconds * 1_000_000, np.array(torques)) == change
+        assert detector.active is active
+        assert detector.largest == max(abs(value) for value in torques)
+        if milliseconds == 6:
+            first = detector.current
+            assert (first.joint, first.value, first.threshold) == ('a', -2.5, 2.0)
+            assert first.time == 0.001
+            assert (first.peak_joint, first.peak_value, first.end) == ('c', 9.0, 0.006)
+    assert detector.collisions == 2
+    assert detector.current.joint == 'c' and detector.current.value == -5.5
+    detector.configure([0.0, 0.0, 0.0], 0.0)
+    assert detector.update(11_000_000, np.array([1e9, 1e9, 1e9])) is None  # nothing triggers
+
+
+@pytest.mark.parametrize('thresholds, hold, message', [
+    ([1.0, 2.0], 0.1, r'collision thresholds: expected 3 finite numbers >= 0, got \[1.0, 2.0\]'),
+    ([1.0, -2.0, 0.0], 0.1, r'collision thresholds: expected 3 finite numbers >= 0'),
+    ([1.0, math.nan, 0.0], 0.1, r'collision thresholds: expected 3 finite numbers >= 0'),
+    ([1.0, 1.0, 1.0], -0.1, r'collision hold: must be a finite number >= 0 \[s\], got -0.1'),
+    ([1.0, 1.0, 1.0], math.inf, r'collision hold: must be a finite number >= 0 \[s\], got inf'),
+    ([1.0, 1.0, 1.0], '1', r"collision hold: must be a finite number >= 0 \[s\], got '1'"),
+])
+def test_bad_collision_settings_are_refused(thresholds, hold, message):
+    from inverse_dynamics.mathematics.observer import CollisionDetector
+
+    with pytest.raises(ValueError, match=message):
+        CollisionDetector(('a', 'b', 'c'), thresholds, hold)
