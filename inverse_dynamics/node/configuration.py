@@ -185,6 +185,7 @@ def configure(values: Mapping[str, Any], model_names: Sequence[str], source: str
     if options['model_source'] == 'parameters':
         model = model_from_node_parameters(
             {name: values[name] for name in model_names if name in values}, source)
+        check_wrench_frame(model, options['wrench_frame'], source)
         return Configuration(options=options, model=model)
     gravity = check_gravity(values.get('gravity', list(DEFAULT_GRAVITY)), f'{source}: gravity')
     model = None
@@ -193,7 +194,26 @@ def configure(values: Mapping[str, Any], model_names: Sequence[str], source: str
                                 options['tip_link'] or None, gravity=gravity,
                                 source='robot_description')
         model = with_payload(model, payload_from_parameters(model, values, source))
+        check_wrench_frame(model, options['wrench_frame'], source)
     return Configuration(options=options, model=model)
+
+
+def check_wrench_frame(model: RobotModel, frame: str, source: str) -> str:
+    """
+    Return the frame ``wrench_frame`` names (empty: the last joint's), or raise ConfigError.
+
+    :param model: the model in use.
+    :param frame: the option's value.
+    :param source: what to name in messages.
+    :return: the frame's name.
+    """
+    name = frame or model.joint_names[-1]
+    found = model.frames.get(name)
+    if found is None or found.joint < 0:
+        moving = [key for key, value in model.frames.items() if value.joint >= 0]
+        raise ConfigError(f'{source}: wrench_frame: {name!r} is not a frame fixed to a link '
+                          f'that moves (one of {", ".join(moving)})')
+    return name
 
 
 def payload_parameters(message) -> Dict[str, Any]:

@@ -22,9 +22,13 @@ C(q, qd) qd + g(q) + tau_f (+ J^T w of a commanded tip wrench) for every accepte
 (sensor_msgs/JointState, the input's header) and ``effort_commands``
 (std_msgs/Float64MultiArray, model joint order), and a
 :class:`~inverse_dynamics.node.trajectory_step.TrajectoryStep` that fills the efforts of every
-``joint_trajectory`` and republishes it on ``joint_trajectory_with_effort``. Counters,
-warnings and ``/diagnostics`` values come from :class:`~inverse_dynamics.node.joint_step.
-Statistics`. Units: rad, m, s, N m, N.
+``joint_trajectory`` and republishes it on ``joint_trajectory_with_effort``. With
+``external_torques``, an :class:`~inverse_dynamics.node.joint_step.ObserverStep` estimates the
+external efforts from each accepted message's efforts after its own efforts are out, and
+publishes ``external_torques``, ``external_wrench`` and, when a collision starts or ends,
+``collision`` (the ``~/reset_observer`` service starts it over). Counters, warnings and
+``/diagnostics`` values come from :class:`~inverse_dynamics.node.joint_step.Statistics`.
+Units: rad, m, s, N m, N.
 
 With :mod:`inverse_dynamics.testing`, the only module of the package that imports rclpy and
 message packages.
@@ -45,7 +49,8 @@ from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
     payload_parameters, plain, startup_values)
 from inverse_dynamics.node.joint_step import (
-    InputWatchdog, JointStep, next_differentiator, Statistics, TipWrench)
+    describe_collision, InputWatchdog, JointStep, next_differentiator, ObserverStep, Statistics,
+    TipWrench)
 from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.node.trajectory_step import TrajectoryStep
 from inverse_dynamics.robot_files.params_file import (
@@ -63,7 +68,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import Bool, Float64MultiArray, String
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 # Best effort, so reliable and best-effort publishers both connect (the sensor-data profile),
@@ -123,6 +129,7 @@ class InverseDynamicsNode(Node):
         self._logged_warnings = set()
         self._description = None
         self._step = self._trajectory_step = None
+        self._observer_step = None
         self._differentiator = None
         self._configuration = None
         self._pending = None
@@ -147,6 +154,12 @@ class InverseDynamicsNode(Node):
         if not kernels_cached():
             self._logger.info(COMPILING_MESSAGE)
             compile_kernels()
+        # Before the first configuration, which may switch the observer on.
+        self._external_publisher = self.create_publisher(JointState, 'external_torques',
+                                                         OUTPUT_QOS)
+        self._external_wrench_publisher = self.create_publisher(WrenchStamped, 'external_wrench',
+                                                                OUTPUT_QOS)
+        self._collision_publisher = self.create_publisher(Bool, 'collision', LATCHED_QOS)
         configuration = configure(self._current_values(), self._model_names, self._source)
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.
@@ -167,6 +180,7 @@ class InverseDynamicsNode(Node):
         subscribe(JointTrajectory, 'joint_trajectory', self._on_trajectory, TRAJECTORY_QOS)
         subscribe(WrenchStamped, 'tip_wrench', self._on_tip_wrench, COMMAND_QOS)
         subscribe(InertiaStamped, 'payload', self._on_payload, LATCHED_QOS)
+        self.create_service(Trigger, '~/reset_observer', self._on_reset_observer)
         if configuration.options['model_source'] == 'robot_description':
             subscribe(String, 'robot_description', self._on_robot_description, LATCHED_QOS)
         self._restart_timers(None, configuration.options)
@@ -218,6 +232,7 @@ class InverseDynamicsNode(Node):
         self._configuration = configuration
         self._step = None if model is None else self._make_step(model, options)
         self._trajectory_step = None if model is None else TrajectoryStep(model, options)
+        self._install_observer(model, options)
         if old is not None:
             self._restart_timers(old.options, options)
 
@@ -236,6 +251,35 @@ class InverseDynamicsNode(Node):
                          commands.data)
         self._torques, self._commands = torques, commands
         return step
+
+    def _install_observer(self, model: Optional[RobotModel], options):
+        """Start, keep (same dynamics: the estimate goes on) or stop the observer."""
+        previous = self._observer_step
+        if model is None or not options['external_torques']:
+            self._observer_step = None
+            if previous is not None:
+                self._logger.info('external torques off (external_torques is false)')
+                if previous.detector.active:
+                    self._publish_collision(False)
+            return
+        external = JointState()
+        external.name = list(model.joint_names)
+        external.effort = _float_buffer(model.dof)
+        step = ObserverStep(model, options, external.effort, previous)
+        wrench = WrenchStamped()
+        wrench.header.frame_id = step.frame
+        self._external, self._external_wrench = external, wrench
+        self._observer_step = step
+        if previous is None or step.observer is not previous.observer:
+            self._logger.info(
+                f'external torques on: observer gain {options["observer_gain"]:g} 1/s, '
+                f'wrench at {step.frame}; collision thresholds '
+                + ', '.join(f'{name} {limit:g}' for name, limit
+                            in zip(model.joint_names, model.collision_thresholds)))
+            self._publish_collision(False)
+
+    def _publish_collision(self, active: bool):
+        self._collision_publisher.publish(Bool(data=active))
 
     def _coerce_parameters(self, parameters):
         # `ros2 param set max_stamp_gap 1` sends an integer; the option is a double.
@@ -320,13 +364,61 @@ class InverseDynamicsNode(Node):
             self._warn(statistics.reset(step.reset))
         if step.saturated is not None:
             self._warn(statistics.saturate(step.joint_names, step.saturated))
-        if not options['enabled']:
+        if options['enabled']:
+            torques = self._torques
+            torques.header = message.header
+            elapsed = time.perf_counter_ns() - start
+            if self._publish_efforts():
+                statistics.published_one(elapsed)
+        if self._observer_step is not None:
+            self._observe(self._observer_step, message, step)
+
+    def _observe(self, observer: ObserverStep, message: JointState, step: JointStep):
+        """Estimate the external efforts of an accepted message; publish them (after tau)."""
+        statistics = self._statistics
+        try:
+            problem = observer.compute(message, step.index, step.q, step.qd)
+        except Exception as error:  # a bug must not take the control loop down
+            problem = ('internal_error', f'{type(error).__name__}: {error}')
+        if problem is not None:
+            self._log_drop(problem[0], statistics.skip_observer(*problem))
             return
-        torques = self._torques
-        torques.header = message.header
-        elapsed = time.perf_counter_ns() - start
-        if self._publish_efforts():
-            statistics.published_one(elapsed)
+        if observer.restart is not None:
+            self._warn(statistics.observer_restart(observer.restart))
+        external = self._external
+        external.header = message.header
+        wrench = self._external_wrench
+        wrench.header.stamp = message.header.stamp
+        values = observer.wrench
+        force, torque = wrench.wrench.force, wrench.wrench.torque
+        force.x, force.y, force.z = float(values[0]), float(values[1]), float(values[2])
+        torque.x, torque.y, torque.z = float(values[3]), float(values[4]), float(values[5])
+        try:
+            self._external_publisher.publish(external)
+            self._external_wrench_publisher.publish(wrench)
+        except _RCLError:
+            if self.context.ok():
+                raise
+            return  # a signal shut the context down while this message was in flight
+        statistics.estimated(observer.detector.largest)
+        if observer.change is not None:
+            self._publish_collision(observer.detector.active)
+            if observer.change == 'started':
+                self._logger.warning(f'collision: {describe_collision(observer.detector.current)}')
+
+    def _on_reset_observer(self, request, response):
+        step = self._observer_step
+        if step is None:
+            response.success = False
+            response.message = 'external_torques is false: no observer runs'
+            return response
+        if step.reset():
+            self._publish_collision(False)
+        response.success = True
+        response.message = ('external-torque observer reset: it starts over at the next '
+                            'joint_states message')
+        self._logger.info(response.message)
+        return response
 
     def _wrench_in_force(self, options) -> Optional[TipWrench]:
         wrench = self._wrench
@@ -454,10 +546,12 @@ class InverseDynamicsNode(Node):
         configuration = self._configuration
         differentiator = self._differentiator
         wrench = self._wrench if self._wrench.received_at is not None else None
+        observer = self._observer_step
         level, text, values = self._statistics.report(
             configuration.model, configuration.options,
             None if differentiator is None else differentiator.gap_limit,
-            stale=self._watchdog.stale, wrench=wrench)
+            stale=self._watchdog.stale, wrench=wrench,
+            detector=None if observer is None else observer.detector)
         status = DiagnosticStatus()
         status.name = f'{self._name}: inverse dynamics'
         status.hardware_id = (configuration.model.source if configuration.model is not None

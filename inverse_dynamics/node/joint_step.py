@@ -20,7 +20,9 @@ velocity and acceleration sources, the term switches, the lookup of model joints
 message, and the output buffers (the node's reused messages). It reads any object with the
 fields of ``sensor_msgs/JointState`` (``name``, ``position``, ``velocity``, ``effort``,
 ``header.stamp.sec`` / ``nanosec``) and validates it: every reason to drop a message is here, in
-:data:`DROP_REASONS`. :class:`Statistics` keeps the node's counters across configurations,
+:data:`DROP_REASONS`. :class:`ObserverStep` runs the external-torque observer on the accepted
+messages' efforts (every reason to skip one is in :data:`OBSERVER_SKIP_REASONS`), with its
+collision detector. :class:`Statistics` keeps the node's counters across configurations,
 throttles the warnings and computes the diagnostic values. Units: rad, m, s, N m, N.
 """
 
@@ -28,10 +30,13 @@ import time
 from typing import Any, Dict, Mapping, Optional, Sequence
 
 from inverse_dynamics.mathematics.differentiation import Differentiator
-from inverse_dynamics.mathematics.dynamics import prepare
-from inverse_dynamics.mathematics.kernels import gather_finite
+from inverse_dynamics.mathematics.dynamics import frame_placement, prepare
+from inverse_dynamics.mathematics.kernels import _frame_wrench, gather_finite
 from inverse_dynamics.mathematics.model import (
     check_number, ConfigError, MAGNITUDE_LIMIT, RobotModel)
+from inverse_dynamics.mathematics.observer import (
+    CollisionDetector, DEFAULT_DAMPING, MomentumObserver)
+from inverse_dynamics.node.configuration import check_wrench_frame
 from inverse_dynamics.node.options import NODE_OPTIONS
 import numpy as np
 
@@ -40,7 +45,7 @@ DROP_REASONS = (
     'no_model',           # robot_description mode, no valid description received yet
     'missing_joint',      # a model joint is not in JointState.name
     'duplicate_names',    # JointState.name lists a joint twice
-    'length_mismatch',    # position (or a non-empty velocity / effort) differs in length from name
+    'length_mismatch',    # position (or a non-empty velocity) differs in length from name
     'missing_velocity',   # velocity_source message, but JointState.velocity is empty
     'non_finite',         # NaN or infinity in a used position or velocity
     'non_finite_effort',  # the efforts overflowed (absurd but finite input)
@@ -58,6 +63,14 @@ TRAJECTORY_DROP_REASONS = (
     'internal_error',     # a bug: logged with its exception, the node keeps running
 )
 RESET_REASONS = ('backwards', 'repeated', 'gap')
+# Why the observer skips an accepted message (its efforts still come out), in diagnostics order.
+OBSERVER_SKIP_REASONS = (
+    'missing_effort',       # JointState.effort is empty
+    'effort_length',        # JointState.effort differs in length from name
+    'non_finite_effort',    # NaN or infinity in a model joint's effort
+    'non_finite_estimate',  # the estimate would overflow (absurd but finite input)
+    'internal_error',       # a bug: logged with its exception, the node keeps running
+)
 WARNING_PERIOD = 5.0  # [s] throttle of the per-message warnings
 # The fields of a tip wrench, in the order of TipWrench.wrench. Each must be finite and at most
 # MAGNITUDE_LIMIT [N | N m], the bound of every number of the model: a wrench that large is no
@@ -171,6 +184,7 @@ class JointStep:
         self.zeros = np.zeros(dof)
         self.saturated = None
         self.reset = None
+        self.index = None  # where the model joints are in the last message checked
         self._index_cache: Dict[tuple, Any] = {}
         self.q, self.qd, self.effort, self.command = _views(
             (position, velocity, effort, command), dof)
@@ -207,8 +221,7 @@ class JointStep:
             return 'length_mismatch', f'{len(position)} positions for {count} names'
         if len(velocity) != count and len(velocity):
             return 'length_mismatch', f'{len(velocity)} velocities for {count} names'
-        if len(message.effort) != count and len(message.effort):
-            return 'length_mismatch', f'{len(message.effort)} efforts for {count} names'
+        self.index = index
         q = self.q
         qd = self.qd
         # One compiled call per step: a control loop meets this code with cold caches, where
@@ -293,6 +306,108 @@ def next_differentiator(differentiator: Optional[Differentiator], old, new):
     if differentiator is not None:
         differentiator.configure(options['acceleration_filter_hz'], options['max_stamp_gap'])
     return differentiator
+
+
+class ObserverStep:
+    """
+    The external-torque observer on the node's accepted messages, and its collision detector.
+
+    After :meth:`compute` took a message, the output buffer holds r (one per model joint) and
+    :attr:`wrench` the wrench at the wrench frame that explains it; :attr:`restart` says
+    whether the observer started over at that message, :attr:`change` whether a collision
+    started or ended. The observer, the detector and the output messages outlive a
+    configuration whose dynamics are the same (:meth:`carry`), so that a new threshold or gain
+    keeps the estimate.
+    """
+
+    def __init__(self, model: RobotModel, options: Mapping[str, Any], torques,
+                 previous: Optional['ObserverStep'] = None):
+        """
+        Prepare the observer for ``model`` (or keep ``previous``'s when the dynamics agree).
+
+        :param model: the robot.
+        :param options: the checked node options.
+        :param torques: output buffer (float64, ``dof`` long) for r.
+        :param previous: the step of the configuration before, if any.
+        """
+        dof = model.dof
+        same = previous is not None and previous.same_dynamics(model)
+        if same:
+            self.observer = previous.observer
+            self.observer.gain = options['observer_gain']
+            self.observer.max_gap = options['max_stamp_gap']
+            self.detector = previous.detector
+            self.detector.configure(model.collision_thresholds, options['collision_hold'])
+        else:
+            self.observer = MomentumObserver(model, options['observer_gain'],
+                                             options['max_stamp_gap'])
+            self.detector = CollisionDetector(model.joint_names, model.collision_thresholds,
+                                              options['collision_hold'])
+        self.model = model
+        self.packed = prepare(model).packed
+        self.gravity = model.gravity
+        self.frame = check_wrench_frame(model, options['wrench_frame'], model.source)
+        found = model.frames[self.frame]
+        self.frame_joint = found.joint
+        self.placement = frame_placement(found)
+        self.effort = np.zeros(dof)
+        (self.torques,) = _views((torques,), dof)
+        np.copyto(self.torques, self.observer.external_torques)
+        self.wrench = np.zeros(6)
+        self.restart = None
+        self.change = None
+        self.stamp_ns = 0
+        # Load the compiled kernels now rather than on the first message.
+        _frame_wrench(self.packed, self.effort, self.frame_joint, self.placement, True,
+                      self.effort, DEFAULT_DAMPING, self.wrench)
+
+    def same_dynamics(self, model: RobotModel) -> bool:
+        """Return whether ``model`` has the dynamics of this step's (thresholds may differ)."""
+        return (model.joint_names == self.model.joint_names
+                and np.array_equal(prepare(model).packed, self.packed)
+                and np.array_equal(model.gravity, self.gravity))
+
+    def compute(self, message, index, q, qd) -> Optional[tuple]:
+        """
+        Advance the observer by one accepted message.
+
+        :param message: the ``sensor_msgs/JointState`` whose efforts to read.
+        :param index: where the model joints are in it (:attr:`JointStep.index`).
+        :param q: the positions the node used [rad | m].
+        :param qd: the velocities the node used [rad/s | m/s].
+        :return: None when r was updated, else ``(reason, detail)`` with a reason of
+            :data:`OBSERVER_SKIP_REASONS` (nothing changes then).
+        """
+        effort = message.effort
+        count = len(effort)
+        if count != len(message.name):
+            if not count:
+                return 'missing_effort', 'no efforts in the message'
+            return 'effort_length', f'{count} efforts for {len(message.name)} names'
+        if not gather_finite(effort, index, self.effort):
+            return 'non_finite_effort', f'non-finite effort: {self.effort.tolist()}'
+        stamp = message.header.stamp
+        stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        observer = self.observer
+        if not observer.advance(stamp_ns, q, qd, self.effort):
+            return 'non_finite_estimate', 'the estimate overflowed (absurd efforts or state)'
+        torques = observer.external_torques
+        np.copyto(self.torques, torques)
+        if not _frame_wrench(self.packed, q, self.frame_joint, self.placement, True, torques,
+                             DEFAULT_DAMPING, self.wrench):
+            self.wrench[:] = 0.0  # an overflow (r near 1e308): published as zero, never inf
+        self.restart = observer.restart
+        self.stamp_ns = stamp_ns
+        self.change = self.detector.update(stamp_ns, torques)
+        return None
+
+    def reset(self) -> bool:
+        """Start the observer over; return whether a collision was going on (it ends)."""
+        active = self.detector.active
+        self.observer.reset()
+        self.detector.reset()
+        self.torques[:] = 0.0
+        return active
 
 
 class TipWrench:
@@ -433,6 +548,9 @@ class Statistics:
         self.trajectory_drops = dict.fromkeys(TRAJECTORY_DROP_REASONS, 0)
         self.trajectories = {'received': 0, 'published': 0, 'missing_acceleration': 0,
                              'saturated_efforts': 0}
+        self.observer_skips = dict.fromkeys(OBSERVER_SKIP_REASONS, 0)
+        self.observer_restarts = dict.fromkeys(RESET_REASONS, 0)
+        self.estimates = 0  # external_torques published
         self.received = 0
         self.published = 0
         self.last_drop: Optional[tuple] = None  # (reason, detail) of the latest dropped input
@@ -443,7 +561,7 @@ class Statistics:
     def _new_period(self, now: float):
         self.period = {'start': now, 'received': 0, 'published': 0, 'dropped': 0,
                        'saturated': 0, 'resets': 0, 'compute_ns': 0, 'compute_max_ns': 0,
-                       'drop_reasons': {}, 'last_drop': ''}
+                       'drop_reasons': {}, 'last_drop': '', 'largest_external': 0.0}
 
     def _warning(self, kind: str, text) -> Optional[str]:
         """Count a per-message event of ``kind``; return its warning if one is due."""
@@ -511,6 +629,26 @@ class Statistics:
             f'header stamps ({reason}): differentiation restarted, the acceleration is 0 for '
             'this message'))
 
+    def skip_observer(self, reason: str, detail: str) -> Optional[str]:
+        """Count a message the observer skipped (its efforts still published); return a warning."""
+        self.observer_skips[reason] += 1
+        return self._warning(f'observer skipped {reason}', lambda: (
+            f'external torques: skipped a joint_states message ({reason}): {detail}; its '
+            'efforts are published'))
+
+    def observer_restart(self, reason: str) -> Optional[str]:
+        """Count an observer restart at a stamp fault; return the warning, if due."""
+        self.observer_restarts[reason] += 1
+        return self._warning(f'observer restarts ({reason})', lambda: (
+            f'header stamps ({reason}): the external-torque observer started over (0 for this '
+            'message)'))
+
+    def estimated(self, largest: float):
+        """Count a published external-torque estimate whose largest |r| is ``largest``."""
+        self.estimates += 1
+        if largest > self.period['largest_external']:
+            self.period['largest_external'] = largest
+
     def saturate(self, joint_names, flags: np.ndarray) -> Optional[str]:
         """Count a message whose efforts were clipped at the flagged joints; return a warning."""
         self.period['saturated'] += 1
@@ -522,7 +660,8 @@ class Statistics:
 
     def report(self, model: Optional[RobotModel], options: Mapping[str, Any],
                gap_limit: Optional[float] = None, stale: bool = False,
-               wrench: Optional[TipWrench] = None):
+               wrench: Optional[TipWrench] = None,
+               detector: Optional[CollisionDetector] = None):
         """
         Return the diagnostics of the period that ends now, and start a new period.
 
@@ -531,6 +670,7 @@ class Statistics:
         :param gap_limit: the differentiator's gap limit in use [s] (None: none).
         :param stale: whether the joint states are stale (``input_timeout``).
         :param wrench: the tip wrench in force (None: none).
+        :param detector: the observer's collision detector (None: the observer is off).
         :return: ``(level, message, values)``: :data:`OK`, :data:`WARN` or :data:`ERROR`, a
             summary, and (key, value) string pairs.
         """
@@ -590,6 +730,16 @@ class Statistics:
         values += [(f'tip_wrench.{key}', str(count)) for key, count in self.wrenches.items()]
         values += [(f'trajectories.{key}', str(count))
                    for key, count in self.trajectories.items()]
+        values += [('external_torques.estimates', str(self.estimates)),
+                   ('external_torques.largest_abs', f'{period["largest_external"]:.6g}')]
+        values += [(f'external_torques.skipped.{reason}', str(count))
+                   for reason, count in self.observer_skips.items()]
+        values += [(f'external_torques.restarts.{reason}', str(count))
+                   for reason, count in self.observer_restarts.items()]
+        last = None if detector is None else detector.current
+        values += [('collision', str(detector is not None and detector.active).lower()),
+                   ('collisions', '0' if detector is None else str(detector.collisions)),
+                   ('last_collision', 'none' if last is None else describe_collision(last))]
         values += [(f'trajectory_dropped.{reason}', str(count))
                    for reason, count in self.trajectory_drops.items()]
         if options['model_source'] == 'robot_description':
@@ -597,3 +747,14 @@ class Statistics:
                        for key, count in self.descriptions.items()]
         values += [(option.name, str(options[option.name])) for option in NODE_OPTIONS]
         return level, message, values
+
+
+def describe_collision(collision) -> str:
+    """Return a collision in words: the joint, its external effort, the threshold, the time."""
+    text = (f'{collision.joint} at {collision.value:.4g} (threshold {collision.threshold:g}) '
+            f'at t = {collision.time:.6f} s')
+    if collision.peak_joint != collision.joint or collision.peak_value != collision.value:
+        text += f', peak {collision.peak_joint} {collision.peak_value:.4g}'
+    if collision.end is not None:
+        text += f', over at t = {collision.end:.6f} s'
+    return text

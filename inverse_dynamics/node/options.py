@@ -160,6 +160,26 @@ NODE_OPTIONS = (
         '(the last command stands) or "zero" (publish one zero effort command).',
         choices=('none', 'zero')),
     NodeOption(
+        'external_torques', False,
+        'Estimate the efforts the environment exerts on the arm (a momentum observer on '
+        'JointState.effort, which must be what the joints exert) and publish them on '
+        'external_torques, with external_wrench and collision.'),
+    NodeOption(
+        'observer_gain', 50.0,
+        'Gain K [1/s] of the momentum observer: external_torques follow the external efforts '
+        'with the time constant 1 / K (larger: faster and noisier).',
+        minimum=0.1),
+    NodeOption(
+        'collision_hold', 0.1,
+        'A collision (the collision topic true) lasts until every joint has been within its '
+        'collision_threshold for this long [s].',
+        minimum=0.0),
+    NodeOption(
+        'wrench_frame', '',
+        'Frame of external_wrench, the wrench that explains external_torques: a frame fixed '
+        "to a link (a joint's, or in robot_description mode a URDF link such as tool0; empty: "
+        "the last joint's), at its origin and in its axes."),
+    NodeOption(
         'diagnostics_period', 1.0,
         'Period [s] of the DiagnosticArray published on /diagnostics, 0.01 to 3600; 0 '
         'disables it.',
@@ -196,6 +216,13 @@ TOPICS = (
           'the efforts in model joint order (forward_command_controller)'),
     Topic('joint_trajectory_with_effort', 'trajectory_msgs/JointTrajectory', False,
           "each joint_trajectory with its points' efforts filled in"),
+    Topic('external_torques', 'sensor_msgs/JointState', False,
+          'the estimated external efforts by joint name (effort), with the input header '
+          '(external_torques)'),
+    Topic('external_wrench', 'geometry_msgs/WrenchStamped', False,
+          'the wrench at wrench_frame that explains them (external_torques)'),
+    Topic('collision', 'std_msgs/Bool', False,
+          'true while an external effort is beyond its collision_threshold (latched)'),
     Topic('/diagnostics', 'diagnostic_msgs/DiagnosticArray', False,
           'counters, rates and the input state (diagnostics_period)'),
 )

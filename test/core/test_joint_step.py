@@ -107,8 +107,6 @@ BAD_MESSAGES = {
                                    '7 positions for 8 names'),
     'velocity longer than name': (_assign('velocity', [0.1] * 9), 'length_mismatch',
                                   '9 velocities for 8 names'),
-    'effort of another length': (_assign('effort', [0.0, 1.0]), 'length_mismatch',
-                                 '2 efforts for 8 names'),
     'empty velocity': (_assign('velocity', []), 'missing_velocity', 'empty velocity'),
     'NaN position': (_set('position', 'joint5', float('nan')), 'non_finite',
                      'non-finite position'),
@@ -159,6 +157,17 @@ def test_a_message_of_other_names_is_dropped_naming_the_missing_and_the_arrived_
     assert step.compute(message, differentiator) == (
         'missing_joint', 'missing model joints: joint1, joint2, joint3, joint4, joint5, joint6; '
         'the message names: a, b, c, d, e, f')
+
+
+def test_efforts_of_another_length_or_none_are_no_reason_to_drop():
+    # tau does not use them (the external-torque observer skips such a message on its own).
+    step, differentiator, (_, _, effort, _) = make_step(acceleration_source='zero')
+    for efforts in ([0.0, 1.0], [float('nan')] * 8, []):
+        message = joint_state()
+        message.effort = array.array('d', efforts)
+        assert step.compute(message, differentiator) is None
+        np.testing.assert_allclose(effort, inverse_dynamics(MODEL, Q, QD, np.zeros(6)),
+                                   atol=1e-12)
 
 
 def test_non_finite_values_of_unrelated_joints_are_ignored():

@@ -136,7 +136,6 @@ BAD_MESSAGES = {
     'duplicate name': (_duplicate, 'duplicate_names'),
     'position shorter than name': (_assign('position', [0.1] * 7), 'length_mismatch'),
     'velocity longer than name': (_assign('velocity', [0.1] * 9), 'length_mismatch'),
-    'effort of another length': (_assign('effort', [0.0, 1.0]), 'length_mismatch'),
     'empty velocity': (_assign('velocity', []), 'missing_velocity'),
     'NaN position': (_set('position', 'joint5', float('nan')), 'non_finite'),
     'infinite velocity': (_set('velocity', 'joint2', float('-inf')), 'non_finite'),
