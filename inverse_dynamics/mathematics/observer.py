@@ -305,6 +305,16 @@ class Collision:
     peak_value: float
     end: Optional[float] = None
 
+    def describe(self) -> str:
+        """Return it in words: the joint, its external effort, the threshold, the times."""
+        text = (f'{self.joint} at {self.value:.4g} (threshold {self.threshold:g}) at '
+                f't = {self.time:.6f} s')
+        if self.peak_joint != self.joint or self.peak_value != self.value:
+            text += f', peak {self.peak_joint} {self.peak_value:.4g}'
+        if self.end is not None:
+            text += f', over at t = {self.end:.6f} s'
+        return text
+
 
 class CollisionDetector:
     """

@@ -49,8 +49,7 @@ from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
     payload_parameters, plain, startup_values)
 from inverse_dynamics.node.joint_step import (
-    describe_collision, InputWatchdog, JointStep, next_differentiator, ObserverStep, Statistics,
-    TipWrench)
+    InputWatchdog, JointStep, next_differentiator, ObserverStep, Statistics, TipWrench)
 from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.node.trajectory_step import TrajectoryStep
 from inverse_dynamics.robot_files.params_file import (
@@ -404,7 +403,7 @@ class InverseDynamicsNode(Node):
         if observer.change is not None:
             self._publish_collision(observer.detector.active)
             if observer.change == 'started':
-                self._logger.warning(f'collision: {describe_collision(observer.detector.current)}')
+                self._logger.warning(f'collision: {observer.detector.current.describe()}')
 
     def _on_reset_observer(self, request, response):
         step = self._observer_step

@@ -739,7 +739,7 @@ class Statistics:
         last = None if detector is None else detector.current
         values += [('collision', str(detector is not None and detector.active).lower()),
                    ('collisions', '0' if detector is None else str(detector.collisions)),
-                   ('last_collision', 'none' if last is None else describe_collision(last))]
+                   ('last_collision', 'none' if last is None else last.describe())]
         values += [(f'trajectory_dropped.{reason}', str(count))
                    for reason, count in self.trajectory_drops.items()]
         if options['model_source'] == 'robot_description':
@@ -747,14 +747,3 @@ class Statistics:
                        for key, count in self.descriptions.items()]
         values += [(option.name, str(options[option.name])) for option in NODE_OPTIONS]
         return level, message, values
-
-
-def describe_collision(collision) -> str:
-    """Return a collision in words: the joint, its external effort, the threshold, the time."""
-    text = (f'{collision.joint} at {collision.value:.4g} (threshold {collision.threshold:g}) '
-            f'at t = {collision.time:.6f} s')
-    if collision.peak_joint != collision.joint or collision.peak_value != collision.value:
-        text += f', peak {collision.peak_joint} {collision.peak_value:.4g}'
-    if collision.end is not None:
-        text += f', over at t = {collision.end:.6f} s'
-    return text

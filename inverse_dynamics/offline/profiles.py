@@ -19,13 +19,18 @@ What :mod:`inverse_dynamics.tools.torque_profile` computes, as functions: every 
 effort tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f [N m | N] from one compiled batch (the
 node's RNEA, not saturated), the four terms, the per-joint summary (peak |tau| and its time,
 RMS over time by the trapezoidal rule, peak |qd|, peak power |tau qd| [W]), the samples beyond
-the effort limits and the plot. matplotlib is imported only to plot.
+the effort limits and the plot. For a recording with efforts, also what the environment did:
+the external efforts r of the node's momentum observer along the samples
+(:func:`compute_external`), the residual effort - tau, and the collisions that thresholds on r
+find (:func:`detect_collisions`). matplotlib is imported only to plot.
 """
 
 from dataclasses import dataclass
 
 from inverse_dynamics.mathematics.dynamics import inverse_dynamics_terms_batch, prepare
 from inverse_dynamics.mathematics.kernels import register_kernels
+from inverse_dynamics.mathematics.model import ConfigError
+from inverse_dynamics.mathematics.observer import CollisionDetector, MomentumObserver
 from inverse_dynamics.offline.csv_files import available_cores, map_in_threads
 from inverse_dynamics.offline.outputs import write_output
 from numba import njit
@@ -43,6 +48,10 @@ PLOT_LINES = (
     ('friction', r'$\tau_f(\dot q)$', '#ff7f0e'),
 )
 LIMIT_COLOUR = '#d62728'
+# With efforts in the recording: the observer's r, its collision thresholds, and detections.
+EXTERNAL_LINE = ('external', 'external $r$ (observer)', '#8c564b')
+THRESHOLD_COLOUR = '#e377c2'
+DETECTION_COLOUR = '#17becf'
 PLOT_DPI = 80
 _PLOT_WIDTH = 10.0  # [in]
 _PANEL_HEIGHT = 1.7  # [in]
@@ -205,6 +214,80 @@ def compute_terms(model, recording, progress=None):
     return terms
 
 
+@dataclass(frozen=True, eq=False)
+class ExternalEfforts:
+    """
+    The observer's external efforts along a recording (arrays of shape (samples, dof)).
+
+    ``torques``: r [N m | N] at each sample; ``residual``: the measured effort minus tau;
+    ``restarts``: (row, reason) where a stamp fault started the observer over; ``gain``: K
+    [1/s] per joint; ``time``: the recording's sample times [s].
+    """
+
+    time: np.ndarray
+    torques: np.ndarray
+    residual: np.ndarray
+    restarts: tuple
+    gain: np.ndarray
+
+
+def compute_external(model, recording, tau, gain, max_gap: float = 0.0) -> ExternalEfforts:
+    """
+    Return what the environment did along a recording with efforts: r and the residual.
+
+    r comes from the node's observer (:class:`~inverse_dynamics.mathematics.observer.
+    MomentumObserver`, the same gain and stamp rules), sample by sample over the header stamps
+    with the recording's velocities (given, or derived); the residual is effort - tau with the
+    accelerations given or derived.
+
+    :param model: the robot.
+    :param recording: a recording with efforts, velocities and accelerations.
+    :param tau: its efforts by the model [N m | N], shape (samples, dof).
+    :param gain: K [1/s], one number or one per joint.
+    :param max_gap: the observer's gap limit [s] (0: automatic).
+    :return: an :class:`ExternalEfforts`.
+    :raises ConfigError: if the estimate overflows at a sample (naming it).
+    """
+    observer = MomentumObserver(model, gain, max_gap)
+    position, velocity, effort = (np.array(values, dtype=np.float64) for values in (
+        recording.position, recording.velocity, recording.effort))
+    torques = np.empty(position.shape)
+    restarts = []
+    stamps = recording.stamps_ns.tolist()
+    for row, stamp in enumerate(stamps):
+        if not observer.advance(stamp, position[row], velocity[row], effort[row]):
+            raise ConfigError(f'{recording.source}: at {describe_time(recording, row)} the '
+                              'external-effort estimate overflows (efforts or rates too large '
+                              'for float64)')
+        torques[row] = observer.external_torques
+        if observer.restart is not None:
+            restarts.append((row, observer.restart))
+    return ExternalEfforts(time=recording.time, torques=torques, residual=effort - tau,
+                           restarts=tuple(restarts), gain=observer.gain)
+
+
+def detect_collisions(model, recording, torques, thresholds, hold: float):
+    """
+    Return the collisions that thresholds on r find along a recording, as the node finds them.
+
+    :param model: the robot (its joint names).
+    :param recording: the recording (its stamps).
+    :param torques: r [N m | N], shape (samples, dof).
+    :param thresholds: one per joint [N m | N], >= 0 (0: that joint never triggers).
+    :param hold: [s] every joint must be within its threshold to end a collision.
+    :return: a list of :class:`~inverse_dynamics.mathematics.observer.Collision` in time
+        order (times [s] in the recording's ``time``); the last one's ``end`` is None if it
+        lasts to the end.
+    """
+    detector = CollisionDetector(model.joint_names, thresholds, hold)
+    offset = _stamp_offset(recording)
+    found = []
+    for row, stamp in enumerate(recording.stamps_ns.tolist()):
+        if detector.update(stamp - offset, torques[row]) == 'started':
+            found.append(detector.current)
+    return found
+
+
 def _envelope(time, values):
     """Return (time, values) thinned to each bucket's minimum and maximum, in time order."""
     samples = len(values)
@@ -222,9 +305,13 @@ def _envelope(time, values):
     return time[rows], values[rows]
 
 
-def plot_profile(path, image_format: str, model, recording, tau, terms, title: str) -> None:
+def plot_profile(path, image_format: str, model, recording, tau, terms, title: str,
+                 external=None, thresholds=None, collisions=()) -> None:
     """
     Draw one panel per joint: tau, its four terms and the effort limits over time.
+
+    With ``external``, also the observer's r per joint, its collision thresholds (dashed,
+    where set) and a vertical line at each collision's start, labelled with its joint.
 
     Long inputs are drawn as each line's minimum and maximum per bucket of samples (about
     two per pixel column), which keeps every peak. The image is written whole or not at all
@@ -237,6 +324,9 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
     :param tau: efforts [N m | N], shape (samples, dof).
     :param terms: the four terms [N m | N], as :func:`compute_terms` returns them.
     :param title: the figure's title.
+    :param external: an :class:`ExternalEfforts`, or None.
+    :param thresholds: the collision thresholds [N m | N] per joint, or None.
+    :param collisions: the collisions found (see :func:`detect_collisions`).
     :raises ConfigError: if the file cannot be written.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -265,6 +355,8 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
                                linewidth=_LIMIT_WIDTH)
             else:
                 note += ' (off the scale)'
+        if external is not None:
+            _plot_external(ax, recording, external, thresholds, collisions, model, joint)
         ax.text(0.005, 0.96, note, transform=ax.transAxes, ha='left', va='top', fontsize=9,
                 bbox={'facecolor': 'white', 'edgecolor': 'none', 'alpha': 0.8, 'pad': 1.5})
         ax.set_ylabel(f'{model.joint_names[joint]} [{unit}]')
@@ -278,10 +370,35 @@ def plot_profile(path, image_format: str, model, recording, tau, terms, title: s
                for key, label, colour in PLOT_LINES]
     handles.append(Line2D([], [], color=LIMIT_COLOUR, linestyle='--', linewidth=_LIMIT_WIDTH,
                           label='effort limit'))
+    if external is not None:
+        handles.append(Line2D([], [], color=EXTERNAL_LINE[2], linewidth=_TERM_WIDTH,
+                              label=EXTERNAL_LINE[1]))
+        if thresholds is not None:
+            handles.append(Line2D([], [], color=THRESHOLD_COLOUR, linestyle=':',
+                                  linewidth=_LIMIT_WIDTH, label='collision threshold'))
+        if collisions:
+            handles.append(Line2D([], [], color=DETECTION_COLOUR, linewidth=_LIMIT_WIDTH,
+                                  label='collision detected'))
     figure.suptitle(title, fontsize=11)
-    figure.legend(handles=handles, loc='outside lower center', ncols=len(handles),
+    figure.legend(handles=handles, loc='outside lower center', ncols=min(len(handles), 6),
                   frameon=False, fontsize=9)
     write_output(path, lambda temporary: _save(figure, temporary, image_format))
+
+
+def _plot_external(ax, recording, external, thresholds, collisions, model, joint):
+    """Draw r, the thresholds and the collisions' starts into one joint's panel."""
+    ax.plot(*_envelope(recording.time, external.torques[:, joint]), color=EXTERNAL_LINE[2],
+            linewidth=_TERM_WIDTH)
+    if thresholds is not None and thresholds[joint] > 0.0:
+        for sign in (1.0, -1.0):
+            ax.axhline(sign * thresholds[joint], color=THRESHOLD_COLOUR, linestyle=':',
+                       linewidth=_LIMIT_WIDTH)
+    for collision in collisions:
+        ax.axvline(collision.time, color=DETECTION_COLOUR, linewidth=_LIMIT_WIDTH)
+        if collision.joint == model.joint_names[joint]:
+            ax.text(collision.time, 0.05, f' {collision.joint}',
+                    transform=ax.get_xaxis_transform(), color=DETECTION_COLOUR, fontsize=8,
+                    ha='left', va='bottom')
 
 
 def _save(figure, path: str, image_format: str) -> None:

@@ -31,7 +31,12 @@ compares its peak with them instead. The table per joint: peak |tau| and its tim
 tau over time (sqrt(integral tau^2 dt / T), trapezoidal rule: the figure a drive's continuous
 rating is compared with), peak |qd|, peak mechanical power |tau qd| [W] and peak |tau| /
 effort_limit. The four terms (M qdd, C qd, g, tau_f) are computed only for ``--output`` and
-``--plot``.
+``--plot``. A recording with efforts (what the joints exerted) also gets what the environment
+did: the node's momentum observer along the samples (``--observer-gain``) gives the external
+efforts r, and effort - tau the residual; both go into ``--output`` (``external.<joint>``,
+``residual.<joint>``) and the plot, and the summary lists their peaks and RMS. With collision
+thresholds (``--collision-threshold``, or the robot file's ``collision_threshold``), the
+summary and the plot list the collisions they find, as the node would (``--collision-hold``).
 
 Exit codes: 0; 1 for an error (one line on stderr); 2 for a usage error; 3 with
 ``--check-limits`` when a sample's |tau| exceeds its joint's effort limit. Never imports ROS;
@@ -44,13 +49,16 @@ import sys
 from typing import Optional
 
 from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
-from inverse_dynamics.mathematics.model import ConfigError, model_warnings
+from inverse_dynamics.mathematics.model import check_number, ConfigError, model_warnings
+from inverse_dynamics.mathematics.observer import check_gain
+from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.offline.bags import ROSBAGS_HINT, write_joint_state_bag
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.outputs import Outputs, plot_format
 from inverse_dynamics.offline.profiles import (
-    _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_terms,
-    describe_time, Exceedance, exceedances, plot_profile, ProfileSummary, summarize, TERMS)
+    _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_external,
+    compute_terms, describe_time, detect_collisions, Exceedance, exceedances, plot_profile,
+    ProfileSummary, summarize, TERMS)
 from inverse_dynamics.offline.recording import complete, read_recording
 from inverse_dynamics.robot_files.params_file import load_model
 from inverse_dynamics.tools.cli import ArgumentParser, fail
@@ -61,6 +69,8 @@ PROGRAM = 'torque_profile'
 EXIT_LIMIT_EXCEEDED = 3
 OUTPUT_TOPIC = '/joint_torques'
 PROGRESS_SAMPLES = 20_000  # longer inputs show a progress bar (on a terminal)
+# The node's defaults, so that the offline estimate is the one the node would publish.
+_DEFAULTS = {option.name: option.default for option in NODE_OPTIONS}
 _STAMP_LIMIT_NS = 2 ** 31 * 1_000_000_000  # builtin_interfaces/Time.sec is an int32
 
 
@@ -95,6 +105,21 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--check-limits', action='store_true',
                         help='exit 3 if |tau| exceeds an effort limit anywhere, naming the '
                              'joint and the time')
+    external = parser.add_argument_group(
+        'external efforts (a recording with efforts)',
+        "The node's momentum observer along the samples: external.<joint> (r) and "
+        'residual.<joint> (effort - tau) in --output and the plot, and collisions.')
+    external.add_argument('--observer-gain', type=float, metavar='K',
+                          help="the observer gain [1/s] (default: the node's, "
+                               f'{_DEFAULTS["observer_gain"]:g})')
+    external.add_argument('--collision-threshold', metavar='T',
+                          help='list the collisions at these thresholds [N m | N]: one for '
+                               'every joint, or one per joint, comma-separated (0: that joint '
+                               "never triggers; default: the robot file's collision_threshold)")
+    external.add_argument('--collision-hold', type=float, metavar='S',
+                          help='a collision ends when every joint was within its threshold for '
+                               f"this long [s] (default: the node's, "
+                               f'{_DEFAULTS["collision_hold"]:g})')
     return parser
 
 
@@ -209,9 +234,9 @@ def header_lines(recording, completed, params_file: str):
     return lines
 
 
-def write_efforts_csv(path, model, recording, tau, terms, lines) -> None:
+def write_efforts_csv(path, model, recording, tau, terms, lines, external=None) -> None:
     """
-    Write time, effort.<joint> and the four terms per joint as CSV (atomically).
+    Write time, effort.<joint>, the four terms and r and the residual per joint (atomically).
 
     :param path: the file.
     :param model: the robot.
@@ -219,6 +244,8 @@ def write_efforts_csv(path, model, recording, tau, terms, lines) -> None:
     :param tau: efforts [N m | N], shape (samples, dof).
     :param terms: the four terms [N m | N], as :func:`compute_terms` returns them.
     :param lines: header comment lines (where the numbers come from).
+    :param external: the observer's :class:`~inverse_dynamics.offline.profiles.
+        ExternalEfforts` (None: no efforts in the recording, no such columns).
     :raises ConfigError: if the file cannot be written.
     """
     joints = model.joint_names
@@ -232,16 +259,29 @@ def write_efforts_csv(path, model, recording, tau, terms, lines) -> None:
     for name in TERMS:
         columns.update((f'{name}.{joint}', terms[name][:, place])
                        for place, joint in enumerate(joints))
+    if external is not None:
+        gains = ', '.join(f'{value:g}' for value in sorted(set(external.gain.tolist())))
+        comments.append(f"external = the momentum observer's external efforts (K = {gains} "
+                        '1/s); residual = the recorded effort - effort')
+        for name, values in (('external', external.torques), ('residual', external.residual)):
+            columns.update((f'{name}.{joint}', values[:, place])
+                           for place, joint in enumerate(joints))
     write_csv(path, recording.time, columns, header_comments=comments)
 
 
-def format_summary(model, summary: ProfileSummary, lines) -> str:
+def format_summary(model, summary: ProfileSummary, lines, external=None, thresholds=None,
+                   collisions=(), hold: float = 0.0) -> str:
     """
     Return the summary as printed: the lines saying where the efforts come from, the table.
 
     :param model: the robot.
     :param summary: the numbers.
     :param lines: the lines above the table.
+    :param external: the observer's :class:`~inverse_dynamics.offline.profiles.
+        ExternalEfforts` (None: the recording has no efforts).
+    :param thresholds: the collision thresholds per joint [N m | N] (None: none).
+    :param collisions: the collisions they found.
+    :param hold: the collision hold [s].
     :return: the text, ending in a newline.
     """
     width = max(5, *(len(joint) for joint in model.joint_names))
@@ -259,7 +299,41 @@ def format_summary(model, summary: ProfileSummary, lines) -> str:
                     f'{summary.peak_power[joint]:>11.4f} W  {used}')
     rows.append('RMS over time (trapezoidal rule); peak/limit = peak |tau| / effort_limit (the '
                 'efforts are not saturated)')
+    if external is not None:
+        rows += external_lines(model, summary, external, thresholds, collisions, hold)
     return '\n'.join([*lines, *rows]) + '\n'
+
+
+def external_lines(model, summary, external, thresholds, collisions, hold: float):
+    """Return the summary's lines on the external efforts and the collisions."""
+    gains = sorted(set(external.gain.tolist()))
+    gain = ', '.join(f'{value:g}' for value in gains)
+    width = max(5, *(len(joint) for joint in model.joint_names))
+    time = external.time
+    rows = ['', f'external efforts r (momentum observer, K = {gain} 1/s) and residual = '
+                'effort - tau:',
+            f'{"joint":<{width}}  {"peak |r|":>14}  {"at t [s]":>9}  {"RMS residual":>14}  '
+            f'{"threshold":>14}']
+    for joint, name in enumerate(model.joint_names):
+        unit = _effort_unit(model, joint)
+        values = np.abs(external.torques[:, joint])
+        row = int(np.argmax(values))
+        limit = 'none' if thresholds is None or not thresholds[joint] else \
+            f'{thresholds[joint]:>10.4f} {unit:<3}'
+        rms = float(np.sqrt(np.mean(np.square(external.residual[:, joint]))))
+        rows.append(f'{name:<{width}}  {values[row]:>10.4f} {unit:<3}  {time[row]:>9.4f}  '
+                    f'{rms:>10.4f} {unit:<3}  {limit:>14}')
+    if external.restarts:
+        reasons = ', '.join(f'{reason} at t = {time[row]!r} s'
+                            for row, reason in external.restarts[:5])
+        more = f' and {len(external.restarts) - 5} more' if len(external.restarts) > 5 else ''
+        rows.append(f'the observer started over at stamp faults: {reasons}{more}')
+    if thresholds is None:
+        return rows
+    rows.append(f'collisions (|r| beyond a threshold; over when all were within for {hold:g} '
+                f's): {len(collisions)}')
+    rows += [f'  {collision.describe()}' for collision in collisions]
+    return rows
 
 
 def exceedance_line(model, recording, tau, found: Exceedance) -> str:
@@ -285,8 +359,52 @@ def exceedance_line(model, recording, tau, found: Exceedance) -> str:
 # --- The program ----------------------------------------------------------------------------
 
 # The steps' times per sample, relative, for the progress bar (a 6-joint arm, 1e5 samples).
-_STEP_WEIGHTS = {'deriving rates': 0.5, 'efforts': 1.0, 'terms': 1.5, 'writing the CSV': 4.0,
-                 'writing the bag': 15.0, 'plotting': 2.0}
+_STEP_WEIGHTS = {'deriving rates': 0.5, 'efforts': 1.0, 'terms': 1.5, 'external efforts': 4.0,
+                 'writing the CSV': 4.0, 'writing the bag': 15.0, 'plotting': 2.0}
+
+
+class _Observing:
+    """The observer's settings of a run: gain, gap, thresholds (None: none), hold."""
+
+    def __init__(self, gain, max_gap, thresholds, hold, given):
+        self.gain, self.max_gap, self.thresholds, self.hold = gain, max_gap, thresholds, hold
+        self.given = given  # the observer options on the command line
+
+
+def _observer_settings(args, model) -> _Observing:
+    """Return the checked observer settings (the node's defaults where not given)."""
+    given = [option for option, value in (('--observer-gain', args.observer_gain),
+                                          ('--collision-threshold', args.collision_threshold),
+                                          ('--collision-hold', args.collision_hold))
+             if value is not None]
+    gain = _DEFAULTS['observer_gain'] if args.observer_gain is None else args.observer_gain
+    try:
+        gain = check_gain(model, gain, '--observer-gain')
+    except ValueError as error:
+        raise ConfigError(str(error)) from error
+    hold = _DEFAULTS['collision_hold'] if args.collision_hold is None else args.collision_hold
+    hold = check_number(hold, '--collision-hold', minimum=0.0, limit=None)
+    thresholds = None
+    if args.collision_threshold is not None:
+        thresholds = _thresholds(args.collision_threshold, model)
+    elif model.collision_thresholds.any():
+        thresholds = model.collision_thresholds
+    return _Observing(gain, _DEFAULTS['max_stamp_gap'], thresholds, hold, given)
+
+
+def _thresholds(text: str, model) -> np.ndarray:
+    where = '--collision-threshold'
+    try:
+        values = [float(item) for item in text.split(',')]
+    except ValueError:
+        raise ConfigError(f'{where}: expected a number or {model.dof} comma-separated numbers '
+                          f'[N m | N], got {text!r}') from None
+    if len(values) not in (1, model.dof):
+        raise ConfigError(f'{where}: expected 1 or {model.dof} values (joints '
+                          f'{", ".join(model.joint_names)}), got {len(values)}: {text!r}')
+    for value in values:
+        check_number(value, where, minimum=0.0, limit=None)
+    return np.array(values * (model.dof if len(values) == 1 else 1), dtype=float)
 
 
 def _run(args, progress: Progress) -> int:
@@ -294,12 +412,15 @@ def _run(args, progress: Progress) -> int:
     if args.check_limits and not np.isfinite(model.effort_limits).any():
         raise ConfigError(f'--check-limits: {args.params_file} sets no effort_limit, so there '
                           'is nothing to check')
+    observing = _observer_settings(args, model)
     with Outputs() as outputs:  # written all or none, at the end
         image_format = _check_outputs(args, outputs)
-        completed, tau, summary, lines = _work(args, progress, model, image_format)
+        completed, tau, summary, lines, external, collisions = _work(
+            args, progress, model, image_format, observing)
         outputs.commit()
     progress.clear()
-    sys.stdout.write(format_summary(model, summary, lines))
+    sys.stdout.write(format_summary(model, summary, lines, external, observing.thresholds,
+                                    collisions, observing.hold))
     sys.stdout.flush()
     if args.check_limits:
         found = exceedances(tau, model.effort_limits)
@@ -311,8 +432,8 @@ def _run(args, progress: Progress) -> int:
     return 0
 
 
-def _work(args, progress: Progress, model, image_format):
-    """Compute the efforts and write the outputs; return what the summary needs."""
+def _work(args, progress: Progress, model, image_format, observing):
+    """Compute the efforts (and the external ones) and write the outputs; return the results."""
     for warning in model_warnings(model):
         print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     if not kernels_cached():
@@ -320,14 +441,20 @@ def _work(args, progress: Progress, model, image_format):
         compile_kernels()
 
     recording = read_recording(args.input, model.joint_names, args.topic)
-    for kind in ('position', 'velocity', 'acceleration'):
+    for kind in ('position', 'velocity', 'acceleration', 'effort'):
         if getattr(recording, kind) is not None:
             _check_finite(recording, getattr(recording, kind), kind)
+    if recording.effort is None and observing.given:
+        raise ConfigError(f'{observing.given[0]}: {recording.source} has no efforts (a CSV '
+                          'needs effort.<joint> columns, a bag JointStates with effort), so '
+                          'there are no external efforts to estimate')
     if args.output_bag is not None:
         _check_stamps(recording)
     with_terms = args.output is not None or args.plot is not None
     derives = recording.velocity is None or recording.acceleration is None
+    observed = recording.effort is not None
     steps = [('deriving rates', derives), ('efforts', True), ('terms', with_terms),
+             ('external efforts', observed),
              ('writing the CSV', args.output is not None),
              ('writing the bag', args.output_bag is not None), ('plotting', args.plot is not None)]
     progress.enabled = progress.enabled and recording.samples > PROGRESS_SAMPLES
@@ -344,11 +471,18 @@ def _work(args, progress: Progress, model, image_format):
     _check_finite(completed, tau, 'effort')
     terms = step('terms', lambda: compute_terms(model, completed, progress)) if with_terms \
         else None
+    external = collisions = None
+    if observed:
+        external = step('external efforts', lambda: compute_external(
+            model, completed, tau, observing.gain, observing.max_gap))
+        if observing.thresholds is not None:
+            collisions = detect_collisions(model, completed, external.torques,
+                                           observing.thresholds, observing.hold)
     summary = summarize(completed.time, tau, completed.velocity, model.effort_limits)
     lines = header_lines(recording, completed, args.params_file)
     if args.output is not None:
         step('writing the CSV', lambda: write_efforts_csv(args.output, model, completed, tau,
-                                                          terms, lines))
+                                                          terms, lines, external))
     if args.output_bag is not None:
         step('writing the bag', lambda: write_joint_state_bag(
             args.output_bag, recording.stamps_ns, model.joint_names, completed.position,
@@ -357,8 +491,9 @@ def _work(args, progress: Progress, model, image_format):
         title = (f'{os.path.basename(args.input.rstrip(os.sep))} on '
                  f'{os.path.basename(args.params_file)}')
         step('plotting', lambda: plot_profile(args.plot, image_format, model, completed, tau,
-                                              terms, title))
-    return completed, tau, summary, lines
+                                              terms, title, external, observing.thresholds,
+                                              collisions or ()))
+    return completed, tau, summary, lines, external, collisions or ()
 
 
 def _check_stamps(recording) -> None:
