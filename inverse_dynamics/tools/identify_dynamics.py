@@ -26,11 +26,15 @@ INPUT is a CSV file (``time``, ``position.<joint>``, optional ``velocity.<joint>
 ``acceleration.<joint>``, and ``effort.<joint>``) or a ROS 2 bag of ``sensor_msgs/JointState``
 with efforts (:func:`inverse_dynamics.offline.recording.read_recording`); missing rates are derived
 by a zero-phase Savitzky-Golay fit. The report (base parameters, the fit, RMS errors before and
-after) goes to stdout; the method is :mod:`inverse_dynamics.offline.identification`'s. Never
-imports ROS; scipy (and matplotlib for ``--plot``) are imported when needed.
+after) goes to stdout; the method is :mod:`inverse_dynamics.offline.identification`'s. The
+identified robot file also sets each joint's ``collision_threshold`` to ``--collision-sigmas``
+times the identified model's RMS effort error on the validation data (its residual sigma), so
+that it is ready for the node's collision detection. Never imports ROS; scipy (and matplotlib
+for ``--plot``) are imported when needed.
 """
 
 import argparse
+import dataclasses
 import math
 import sys
 from xml.etree import ElementTree
@@ -49,6 +53,10 @@ import numpy as np
 
 PROGRAM = 'identify_dynamics'
 VALIDATION_SHARE = 0.2  # held out at the end of INPUT when no --validation is given
+# collision_threshold = this many held-out residual sigmas: a Gaussian residual passes +-5 sigma
+# about once in 1.7 million samples (half an hour at 1 kHz), and the observer's r is a low-pass of
+# the residual, whose noise it shrinks.
+COLLISION_SIGMAS = 5.0
 CHANGES_SHOWN = 8
 
 
@@ -77,6 +85,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help='comma-separated groups to identify (default: all): inertia (10 '
                         'parameters per link), friction (viscous, coulomb), armature; the '
                         "others keep the prior's values")
+    parser.add_argument('--collision-sigmas', type=float, default=COLLISION_SIGMAS, metavar='N',
+                        help="set each joint's collision_threshold in --output to N times the "
+                        "identified model's RMS effort error on the validation data (default: "
+                        "%(default)g; 0: keep the prior's)")
     parser.add_argument('--excite', metavar='OUT.csv',
                         help='write an excitation trajectory instead of identifying')
     parser.add_argument('--duration', type=float, metavar='T',
@@ -174,6 +186,9 @@ def _identify(args, model: RobotModel):
         validation = [values[split:] for values in (q, qd, qdd, tau)]
         validation_text = (f'the last {recording.samples - split} samples of {args.input} '
                            '(held out of the fit)')
+    if not (math.isfinite(args.collision_sigmas) and args.collision_sigmas >= 0.0):
+        raise ConfigError(f'--collision-sigmas: must be a finite number >= 0, got '
+                          f'{args.collision_sigmas!r}')
     fitted = fit.stop - fit.start
     needed = max(MIN_SAMPLES, math.ceil(2 * free_count / model.dof))
     if fitted < needed:
@@ -194,6 +209,10 @@ def _identify(args, model: RobotModel):
         ('identified', 'validation'): rms_errors(result.model, *validation),
         ('least squares', 'validation'): validation_data.rms_errors(result.least_squares),
     }
+    if args.collision_sigmas:
+        thresholds = args.collision_sigmas * errors[('identified', 'validation')]
+        result = dataclasses.replace(result, model=with_collision_thresholds(result.model,
+                                                                             thresholds))
     print('\n'.join(_report(args, model, recording, fitted, validation_text, result, errors)),
           flush=True)
     written = []
@@ -205,6 +224,19 @@ def _identify(args, model: RobotModel):
         _plot(args.plot, model, result.model, validation, errors)
         written.append(f'wrote {args.plot}')
     return written
+
+
+def with_collision_thresholds(model: RobotModel, thresholds) -> RobotModel:
+    """
+    Return ``model`` with these collision thresholds, one per joint [N m | N].
+
+    :param model: the robot.
+    :param thresholds: the thresholds, >= 0.
+    :return: a new model (the rest unchanged).
+    """
+    joints = tuple(dataclasses.replace(joint, collision_threshold=float(value))
+                   for joint, value in zip(model.joints, thresholds))
+    return dataclasses.replace(model, joints=joints)
 
 
 def _group_size(model: RobotModel, group: str) -> int:
@@ -282,6 +314,11 @@ def _report(args, model, recording, fitted, validation_text, result, errors):
     lines += _joint_table(model, [(f'{who}, {where}', value)
                                   for (who, where), value in errors.items()],
                           'RMS effort error [N m | N]')
+    if args.collision_sigmas:
+        lines.append('')
+        rows = [(f'{args.collision_sigmas:g} x RMS residual',
+                 result.model.collision_thresholds)]
+        lines += _joint_table(model, rows, 'collision_threshold [N m | N]')
     lines += ['', "largest changes (in units of the prior term's scale sigma_i):"]
     change = np.abs(result.parameters - result.prior_parameters) / result.scales
     order = [index for index in np.argsort(-change) if free[index] and change[index] > 0]
@@ -324,6 +361,9 @@ def _robot_file(args, model, recording, fitted, validation_text, result, errors)
         f'validation data: prior {vector(errors[("prior", "validation")])}, identified '
         f'{vector(errors[("identified", "validation")])}.',
     ]
+    if args.collision_sigmas:
+        comments.append(f'collision_threshold: {args.collision_sigmas:g} x the identified '
+                        'RMS effort error on the validation data (its residual sigma).')
     if model.payload is not None:
         comments.append(f"The prior's payload ({model.payload.mass:.6g} kg on "
                         f'{model.joint_names[model.payload.joint]}) is part of that link.')
