@@ -84,6 +84,9 @@ COMMAND_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)  # tip
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SPIN_TIMEOUT = 0.1  # [s] longest wait of the executor loop before it checks for shutdown
+# [s] how often the observer's outputs ask whether anyone subscribes: a message nobody receives
+# is not serialized (about 20 us each), and a new subscriber waits at most this long.
+_SUBSCRIBER_CHECK_PERIOD = 0.1
 _ACK_TIMEOUT = 1.0  # [s] a last zero command waits this long for its subscribers at exit
 _RCLError = rclpy_implementation.RCLError
 _DECLARE_ERRORS = (TypeError, ValueError, InvalidParameterException,
@@ -95,6 +98,23 @@ _READ_ONLY_MODEL_PARAMETERS = ('joints',)
 
 def _float_buffer(size: int) -> array.array:
     return array.array('d', bytes(8 * size))
+
+
+class _Subscribed:
+    """Whether a publisher has subscribers, asked at most every _SUBSCRIBER_CHECK_PERIOD."""
+
+    __slots__ = ('publisher', 'count', 'checked')
+
+    def __init__(self, publisher):
+        self.publisher = publisher
+        self.count = 0
+        self.checked = -float('inf')
+
+    def __call__(self, now: float) -> bool:
+        if now - self.checked >= _SUBSCRIBER_CHECK_PERIOD:
+            self.count = self.publisher.get_subscription_count()
+            self.checked = now
+        return self.count > 0
 
 
 class InverseDynamicsNode(Node):
@@ -159,6 +179,8 @@ class InverseDynamicsNode(Node):
         self._external_wrench_publisher = self.create_publisher(WrenchStamped, 'external_wrench',
                                                                 OUTPUT_QOS)
         self._collision_publisher = self.create_publisher(Bool, 'collision', LATCHED_QOS)
+        self._external_subscribed = _Subscribed(self._external_publisher)
+        self._external_wrench_subscribed = _Subscribed(self._external_wrench_publisher)
         configuration = configure(self._current_values(), self._model_names, self._source)
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.
@@ -384,17 +406,21 @@ class InverseDynamicsNode(Node):
             return
         if observer.restart is not None:
             self._warn(statistics.observer_restart(observer.restart))
-        external = self._external
-        external.header = message.header
-        wrench = self._external_wrench
-        wrench.header.stamp = message.header.stamp
-        values = observer.wrench
-        force, torque = wrench.wrench.force, wrench.wrench.torque
-        force.x, force.y, force.z = float(values[0]), float(values[1]), float(values[2])
-        torque.x, torque.y, torque.z = float(values[3]), float(values[4]), float(values[5])
+        now = time.monotonic()
         try:
-            self._external_publisher.publish(external)
-            self._external_wrench_publisher.publish(wrench)
+            if self._external_subscribed(now):
+                external = self._external
+                external.header = message.header
+                self._external_publisher.publish(external)
+            if self._external_wrench_subscribed(now):
+                wrench = self._external_wrench
+                wrench.header.stamp = message.header.stamp
+                values = observer.compute_wrench(step.q)
+                force, torque = wrench.wrench.force, wrench.wrench.torque
+                force.x, force.y, force.z = float(values[0]), float(values[1]), float(values[2])
+                torque.x, torque.y, torque.z = (float(values[3]), float(values[4]),
+                                                float(values[5]))
+                self._external_wrench_publisher.publish(wrench)
         except _RCLError:
             if self.context.ok():
                 raise

@@ -313,11 +313,11 @@ class ObserverStep:
     The external-torque observer on the node's accepted messages, and its collision detector.
 
     After :meth:`compute` took a message, the output buffer holds r (one per model joint) and
-    :attr:`wrench` the wrench at the wrench frame that explains it; :attr:`restart` says
-    whether the observer started over at that message, :attr:`change` whether a collision
-    started or ended. The observer, the detector and the output messages outlive a
-    configuration whose dynamics are the same (:meth:`carry`), so that a new threshold or gain
-    keeps the estimate.
+    :meth:`compute_wrench` gives the wrench at the wrench frame that explains it;
+    :attr:`restart` says whether the observer started over at that message, :attr:`change`
+    whether a collision started or ended. The observer and the detector outlive a configuration
+    whose dynamics are the same (the ``previous`` step's are kept), so that a new threshold or
+    gain keeps the estimate.
     """
 
     def __init__(self, model: RobotModel, options: Mapping[str, Any], torques,
@@ -356,7 +356,6 @@ class ObserverStep:
         self.wrench = np.zeros(6)
         self.restart = None
         self.change = None
-        self.stamp_ns = 0
         # Load the compiled kernels now rather than on the first message.
         _frame_wrench(self.packed, self.effort, self.frame_joint, self.placement, True,
                       self.effort, DEFAULT_DAMPING, self.wrench)
@@ -393,13 +392,22 @@ class ObserverStep:
             return 'non_finite_estimate', 'the estimate overflowed (absurd efforts or state)'
         torques = observer.external_torques
         np.copyto(self.torques, torques)
-        if not _frame_wrench(self.packed, q, self.frame_joint, self.placement, True, torques,
-                             DEFAULT_DAMPING, self.wrench):
-            self.wrench[:] = 0.0  # an overflow (r near 1e308): published as zero, never inf
         self.restart = observer.restart
-        self.stamp_ns = stamp_ns
         self.change = self.detector.update(stamp_ns, torques)
         return None
+
+    def compute_wrench(self, q) -> np.ndarray:
+        """
+        Return the wrench at the wrench frame that explains the last r (asked for when needed).
+
+        :param q: the positions of the last message taken [rad | m].
+        :return: (force [N], torque [N m]) in the frame's axes, an array owned by the step; zero
+            if it would overflow (r near 1e308), never infinite.
+        """
+        if not _frame_wrench(self.packed, q, self.frame_joint, self.placement, True,
+                             self.observer.external_torques, DEFAULT_DAMPING, self.wrench):
+            self.wrench[:] = 0.0
+        return self.wrench
 
     def reset(self) -> bool:
         """Start the observer over; return whether a collision was going on (it ends)."""
