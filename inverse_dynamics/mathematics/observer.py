@@ -122,7 +122,8 @@ class MomentumObserver:
         :raises ValueError: for a gain that is not positive and finite, or a bad max_gap.
         """
         self.model = model
-        self._prepared = prepare(model)
+        prepared = prepare(model)
+        self._packed, self._gravity, self._shape = prepared.packed, model.gravity, prepared.shape
         self._gain = check_gain(model, gain)
         self._clock = Differentiator(model.dof, 0.0, self._check_gap(max_gap))
         self._state = np.zeros((2, model.dof))
@@ -187,13 +188,25 @@ class MomentumObserver:
             after a restart, whose reason is then :attr:`restart`.
         :raises ValueError: for a bad time or vector (naming it), or dynamics that overflow.
         """
-        if isinstance(t, bool) or not isinstance(t, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(t):
+        if t.__class__ is not float and (isinstance(t, bool) or not isinstance(
+                t, (int, float, np.integer, np.floating))) or not math.isfinite(t):
             raise ValueError(f't: must be a finite number [s], got {t!r}')
-        model = self.model
-        vectors = [_state_vector(model, name, value)
-                   for name, value in (('q', q), ('qd', qd), ('effort', effort))]
-        if not self.advance(int(round(float(t) * 1e9)), *vectors):
+        # As cheap as the dynamics' own checks: conversion and shape here, finiteness by the
+        # kernel, which refuses a non-finite result (and then says which input it was).
+        shape = self._shape
+        try:
+            q = np.ascontiguousarray(q, dtype=np.float64)
+            qd = np.ascontiguousarray(qd, dtype=np.float64)
+            effort = np.ascontiguousarray(effort, dtype=np.float64)
+            usable = q.shape == shape and qd.shape == shape and effort.shape == shape
+        except (TypeError, ValueError):
+            usable = False
+        if not usable:
+            q, qd, effort = (_state_vector(self.model, name, value)
+                             for name, value in (('q', q), ('qd', qd), ('effort', effort)))
+        if not self.advance(int(round(float(t) * 1e9)), q, qd, effort):
+            for name, value in (('q', q), ('qd', qd), ('effort', effort)):
+                _state_vector(self.model, name, value)
             raise ValueError(f'effort, q, qd: the observer overflowed at t = {t!r} (values too '
                              'large for float64); the sample is ignored')
         return self._torques.copy()
@@ -212,8 +225,8 @@ class MomentumObserver:
         clock = self._clock
         restart = clock.step(stamp_ns)
         dt = clock.dt if self._started and restart is None else 0.0
-        if not _observer_step(self._prepared.packed, self.model.gravity, q, qd, effort,
-                              self._gain, dt, self._state, self._torques):
+        if not _observer_step(self._packed, self._gravity, q, qd, effort, self._gain, dt,
+                              self._state, self._torques):
             return False
         clock.commit()
         self.restart = restart if self._started else None
