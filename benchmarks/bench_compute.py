@@ -21,6 +21,9 @@ tensors and non-parallel, slightly tilted joint axes. Before any timing, both si
 to 1e-9 on tau, M, C and g over seeded random states; then each operation is timed in
 interleaved rounds (ours, Pinocchio, ours, ...) so machine noise hits both alike, and the
 medians are compared. Times are per call [us]; ratios are ours / Pinocchio (lower is better).
+The external-torque observer's step (``MomentumObserver.update``, one sample) is checked
+against the same recursion written with Pinocchio's M, C and g, and timed against our own tau
+(its ratio is observer / tau).
 
 Run: ``python benchmarks/bench_compute.py [--rounds N]``.
 """
@@ -37,6 +40,7 @@ from inverse_dynamics.mathematics.dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, inverse_dynamics_batch, mass_and_coriolis,
     mass_matrix)
 from inverse_dynamics.mathematics.model import DEFAULT_GRAVITY, INERTIA_KEYS, model_from_parameters
+from inverse_dynamics.mathematics.observer import MomentumObserver
 from inverse_dynamics.robot_files.params_file import load_parameters_file
 import numpy as np
 import pinocchio as pin
@@ -45,6 +49,8 @@ CONFIG_DIRECTORY = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
                                 'config')
 AGREEMENT_TOLERANCE = 1e-9
 BATCH_SAMPLES = 100_000
+OBSERVER_GAIN = 50.0  # [1/s], the node's default
+OBSERVER_STEP = 1e-3  # [s] between the observer's samples, as at 1 kHz
 
 # A Panda-like arm: the joint origins of the Franka Emika Panda description (xyz [m], rpy
 # [rad]), masses [kg] and CoMs [m] of its order of magnitude, and dense inertia tensors
@@ -237,6 +243,61 @@ def check_agreement(ours, theirs, parameters, count=200, seed=5):
     return max(worst.values())
 
 
+def check_observer(ours, theirs, parameters, count=100, seed=7):
+    """
+    Assert that the observer equals its recursion with Pinocchio's M, C and g along samples.
+
+    :param ours: our RobotModel.
+    :param theirs: the Pinocchio model of the same robot (with its armature).
+    :param parameters: its flat parameters (for the friction).
+    :param count: samples, 1 ms apart, of random states and efforts.
+    :param seed: random seed.
+    :return: the largest absolute difference of r.
+    :raises AssertionError: if it exceeds ``AGREEMENT_TOLERANCE``.
+    """
+    data = theirs.createData()
+    observer = MomentumObserver(ours, OBSERVER_GAIN)
+    alpha = -np.expm1(-OBSERVER_GAIN * OBSERVER_STEP)
+    positions, velocities, efforts = _states(ours.dof, count, seed)
+    worst = 0.0
+    last = None
+    for k, (q, qd, effort) in enumerate(zip(positions, velocities, efforts)):
+        mass = pin.crba(theirs, data, q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        beta = (effort - friction_closed_form(parameters, qd)
+                + pin.computeCoriolisMatrix(theirs, data, q, qd).T @ qd
+                - pin.computeGeneralizedGravity(theirs, data, q))
+        momentum = mass @ qd
+        if last is None:
+            expected = np.zeros(ours.dof)
+        else:
+            measured = (momentum - last[0]) / OBSERVER_STEP - (beta + last[1]) / 2
+            expected = last[2] + alpha * (measured - last[2])
+        last = (momentum, beta, expected)
+        r = observer.update(k * OBSERVER_STEP, q, qd, effort)
+        worst = max(worst, float(np.abs(r - expected).max() / max(1.0, np.abs(expected).max())))
+    assert worst < AGREEMENT_TOLERANCE, (
+        f'{ours.source}: the observer differs from its Pinocchio recursion by {worst:.3e} '
+        '(relative); refusing to time wrong numbers')
+    return worst
+
+
+class ObserverSteps:
+    """One call: the observer takes the next sample (1 ms on) of a fixed state and effort."""
+
+    def __init__(self, model, q, qd, effort):
+        """Start an observer of ``model`` at a state (q, qd) with the efforts ``effort``."""
+        self.observer = MomentumObserver(model, OBSERVER_GAIN)
+        self.q, self.qd, self.effort = q, qd, effort
+        self.t = 0.0
+        self()
+
+    def __call__(self):
+        """Take one sample; return r."""
+        self.t += OBSERVER_STEP
+        return self.observer.update(self.t, self.q, self.qd, self.effort)
+
+
 def _timer(function, arguments):
     return timeit.Timer('function(*arguments)',
                         globals={'function': function, 'arguments': arguments})
@@ -301,6 +362,8 @@ def bench_robot(label, parameters, rounds):
     theirs_driven = pinocchio_model(driven)
     data_driven = theirs_driven.createData()
     agreement = max(agreement, check_agreement(ours_driven, theirs_driven, driven))
+    observer_agreement = max(check_observer(ours, theirs, parameters),
+                             check_observer(ours_driven, theirs_driven, driven))
     positions, velocities, accelerations = _states(ours.dof, 1, seed=11)
     q, qd, qdd = positions[0], velocities[0], accelerations[0]
     operations = {
@@ -317,8 +380,12 @@ def bench_robot(label, parameters, rounds):
                          (pin.rnea, (theirs_driven, data_driven, q, qd, qdd))),
         'tau_actuated_vs_plain': ((inverse_dynamics, (ours_driven, q, qd, qdd)),
                                   (inverse_dynamics, (ours, q, qd, qdd))),
+        # One sample of the external-torque observer against one tau, both ours, same robot.
+        'observer_vs_tau': ((ObserverSteps(ours, q, qd, qdd), ()),
+                            (inverse_dynamics, (ours, q, qd, qdd))),
     }
-    result = {'dof': ours.dof, 'max_abs_error_vs_pinocchio': agreement}
+    result = {'dof': ours.dof, 'max_abs_error_vs_pinocchio': agreement,
+              'observer_relative_error_vs_pinocchio': observer_agreement}
     for name, (mine, reference) in operations.items():
         mine_seconds, reference_seconds = time_pair(mine, reference, rounds)
         result[f'{name}_us'] = mine_seconds * 1e6
@@ -365,6 +432,8 @@ def run(rounds=25):
         'batch_ratio_vs_pinocchio_loop': max(r['batch_ratio'] for r in results.values()),
         'batch_us_per_sample': max(r['batch_us_per_sample'] for r in results.values()),
         'tau_us': max(r['tau_us'] for r in results.values()),
+        'observer_us_per_step': max(r['observer_vs_tau_us'] for r in results.values()),
+        'observer_ratio_vs_tau': max(r['observer_vs_tau_ratio'] for r in results.values()),
         'max_abs_error_vs_pinocchio': max(
             r['max_abs_error_vs_pinocchio'] for r in results.values()),
     }
@@ -386,10 +455,12 @@ def format_table(report):
              ('coriolis', 'C: coriolis_matrix vs computeC..'),
              ('gravity', 'g: gravity_vector vs computeG..'),
              ('tau_actuated', 'tau + drives, payload vs rnea'),
-             ('tau_actuated_vs_plain', 'tau + drives vs tau (ours)'))
+             ('tau_actuated_vs_plain', 'tau + drives vs tau (ours)'),
+             ('observer_vs_tau', 'observer step vs tau (ours)'))
     for label, result in report['robots'].items():
         lines.append(f'{label} (agrees with Pinocchio to '
-                     f'{result["max_abs_error_vs_pinocchio"]:.1e})')
+                     f'{result["max_abs_error_vs_pinocchio"]:.1e}, the observer to '
+                     f'{result["observer_relative_error_vs_pinocchio"]:.1e} relative)')
         for key, title in names:
             lines.append(f'  {title:<32}{result[key + "_us"]:>12.2f}'
                          f'{result[key + "_pinocchio_us"]:>16.2f}{result[key + "_ratio"]:>9.2f}')

@@ -26,6 +26,10 @@ the measured window the driver reads the target's CPU time (utime + stime of
 
 Relay and node runs are interleaved in segments (relay, node, node, relay, ...) so that noise
 from other work on the machine hits both alike; ratios node / relay are the figures to trust.
+A third target in the same segments, *observer*, is the node with ``external_torques`` on: the
+JointStates carry efforts (as a torque-sensing driver's do), and its driver also subscribes to
+``external_torques`` (the estimates it receives are counted), so the observer's step and its
+two extra outputs are paid in full.
 
 DDS discovery stays on this machine: every process started here gets
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a ROS_DOMAIN_ID of its own (31..39), so a
@@ -148,10 +152,12 @@ def _joint_state(message_type, stamp_ns, seconds):
     amplitude = np.array([0.3, 0.2, 0.05, 0.4, 0.3, 0.5])
     message.position = (base + amplitude * np.sin(phase)).tolist()
     message.velocity = (amplitude * np.pi * np.cos(phase)).tolist()
+    message.effort = (5.0 * amplitude * np.cos(phase)).tolist()  # [N m | N], a driver's
     return message
 
 
-def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY_TIMEOUT):
+def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY_TIMEOUT,
+          observe=False):
     """
     Publish JointState at ``rate`` and time the replies; run inside the driver process.
 
@@ -161,6 +167,7 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
     :param executor_kind: the driver's executor, one of ``spinning.EXECUTOR_KINDS``.
     :param target_pid: the process id of the target, for CPU and memory readings.
     :param ready_timeout: how long to wait for the first reply [s].
+    :param observe: also subscribe to ``external_torques`` and count what arrives.
     :return: a dictionary of results (JSON-serialisable).
     """
     import rclpy
@@ -181,6 +188,13 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
     recorder = _Recorder(warmup_count + window_count + int(ready_timeout * 50) + 16)
     node.create_subscription(JointState, 'joint_torques', recorder.on_reply,
                              QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    estimates = [0]
+    if observe:
+        def count_estimate(message):
+            estimates[0] += 1
+
+        node.create_subscription(JointState, 'external_torques', count_estimate,
+                                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
     executor = make_executor(executor_kind, context)
     executor.add_node(node)
     spin_errors = []
@@ -252,6 +266,7 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
         return first
 
     publish_for(warmup_count)
+    estimates_before = estimates[0]
     cpu_before = process_cpu_seconds(target_pid)
     rss_before = process_rss_mb(target_pid)
     window_started = time.perf_counter()
@@ -261,6 +276,7 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
     rss_after = process_rss_mb(target_pid)
     last = sequence[0]
     time.sleep(DRAIN_TIME)
+    estimates_received = estimates[0] - estimates_before
     closing.set()
     _close(rclpy, context, executor, node, spinner)
 
@@ -284,6 +300,8 @@ def drive(rate, duration, warmup, executor_kind, target_pid, ready_timeout=READY
         'rss_before_mb': rss_before,
         'rss_after_mb': rss_after,
     })
+    if observe:
+        result['estimates_received'] = estimates_received
     if spin_errors:
         result['error'] = f'spin failed: {spin_errors[0]}'
     return result
@@ -307,15 +325,18 @@ def _close(rclpy, context, executor, node, spinner):
 # Orchestration (this process never starts rclpy itself)
 
 
-def node_command(executor_kind='node'):
+def node_command(executor_kind='node', observer=False):
     """
     Return the command line that starts the real node.
 
     :param executor_kind: ``node`` for the console script as shipped (the executor node.py
         chooses), ``single`` or ``events`` to spin the node's class in ``node_runner.py``.
+    :param observer: switch the external-torque observer on (``external_torques:=true``).
     :return: a list of arguments for ``subprocess.Popen``.
     """
     ros_arguments = ['--ros-args', '--params-file', PARAMS_FILE]
+    if observer:
+        ros_arguments += ['-p', 'external_torques:=true']
     if executor_kind == 'node':
         script = os.path.join(os.path.dirname(sys.executable), 'inverse_dynamics_node')
         if os.path.exists(script):
@@ -379,7 +400,7 @@ class Target:
 
 
 def run_driver(target, rate, duration, warmup=1.0, executor_kind='single',
-               ready_timeout=READY_TIMEOUT):
+               ready_timeout=READY_TIMEOUT, observe=False):
     """
     Run one driver process against a running target and return its result.
 
@@ -389,6 +410,7 @@ def run_driver(target, rate, duration, warmup=1.0, executor_kind='single',
     :param warmup: unmeasured lead-in [s].
     :param executor_kind: the driver's executor, one of ``spinning.EXECUTOR_KINDS``.
     :param ready_timeout: how long the driver waits for the first reply [s].
+    :param observe: the driver also subscribes to the target's ``external_torques``.
     :return: the driver's result dictionary, with ``error`` set if something failed.
     """
     if not target.alive():
@@ -397,7 +419,7 @@ def run_driver(target, rate, duration, warmup=1.0, executor_kind='single',
     command = [sys.executable, os.path.abspath(__file__), '--role', 'driver',
                '--rate', str(rate), '--duration', str(duration), '--warmup', str(warmup),
                '--executor', executor_kind, '--target-pid', str(target.pid),
-               '--ready-timeout', str(ready_timeout)]
+               '--ready-timeout', str(ready_timeout)] + (['--observe'] if observe else [])
     timeout = ready_timeout + warmup + duration + 30
     try:
         completed = subprocess.run(command, env=ros_environment(target.domain_id),
@@ -444,6 +466,8 @@ def summarize(runs):
         'schedule_slips': sum(run['schedule_slips'] for run in good),
         'malformed_replies': sum(run['malformed_replies'] for run in good),
     })
+    if all('estimates_received' in run for run in good):
+        summary['estimates_received'] = sum(run['estimates_received'] for run in good)
     rss = [(run['rss_before_mb'], run['rss_after_mb']) for run in good
            if run['rss_before_mb'] is not None and run['rss_after_mb'] is not None]
     if rss:
@@ -469,7 +493,7 @@ def _node_available():
 
 def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         executor_duration=5.0, include_node=None, driver_executor='events_once',
-        relay_executor='events_once', log=print):
+        relay_executor='events_once', log=print, include_observer=True):
     """
     Run the end-to-end benchmark: 1 kHz interleaved, rate sweep, executor comparison.
 
@@ -484,6 +508,8 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
     :param driver_executor: the drivers' executor (the lightest leaves most CPU to the target).
     :param relay_executor: the null relay's executor; match the node's for a fair floor.
     :param log: called with progress lines.
+    :param include_observer: with the node, also the node with its observer on in the 1 kHz
+        segments (not in the sweep nor the executor comparison).
     :return: {'main': {...}, 'sweep': [...], 'executors': [...], 'summary': {...}}.
     """
     include_node = _node_available() if include_node is None else include_node
@@ -493,6 +519,9 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
     targets = {'relay': Target('null relay', relay_command(relay_executor), DOMAIN_IDS[0])}
     if include_node:
         targets['node'] = Target('inverse_dynamics node', node_command(), DOMAIN_IDS[1])
+        if include_observer:
+            targets['observer'] = Target('node with external_torques',
+                                         node_command(observer=True), DOMAIN_IDS[-1])
     runs = {label: [] for label in targets}
     try:
         segment_time = duration / segments
@@ -508,7 +537,7 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         for step, rate in enumerate(rates):
             order = list(targets) if step % 2 == 0 else list(reversed(list(targets)))
             for label in order:
-                if label in saturated:
+                if label in saturated or label == 'observer':
                     continue
                 log(f'  sweep {rate} Hz: {label}')
                 point = summarize([run_driver(targets[label], rate, sweep_duration, 0.5,
@@ -549,6 +578,7 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
 
     relay = report['main'].get('relay', {})
     node = report['main'].get('node', {})
+    observer = report['main'].get('observer', {})
     first_loss, lossless = {}, {}
     for label in targets:
         points = [p for p in report['sweep'] if p['target'] == label]
@@ -576,6 +606,15 @@ def run(duration=30.0, segments=6, rates=DEFAULT_RATES, sweep_duration=3.0,
         'sweep_first_loss_hz_relay': first_loss.get('relay'),
         'sweep_max_lossless_hz_node': lossless.get('node'),
         'sweep_max_lossless_hz_relay': lossless.get('relay'),
+        'observer_cpu_ratio_vs_relay': _ratio(observer.get('cpu_percent'),
+                                              relay.get('cpu_percent')),
+        'observer_p50_ratio_vs_relay': _ratio(observer.get('p50_us'), relay.get('p50_us')),
+        'observer_p99_ratio_vs_relay': _ratio(observer.get('p99_us'), relay.get('p99_us')),
+        'observer_loss_1khz': observer.get('loss'),
+        'observer_cpu_percent_1khz': observer.get('cpu_percent'),
+        'observer_p50_us': observer.get('p50_us'),
+        'observer_estimates_share': _ratio(observer.get('estimates_received'),
+                                           observer.get('received')),
     }
     for point in report['executors']:
         if point['driver_executor'] != driver_executor:
@@ -621,6 +660,9 @@ def format_table(report):
             lines.append(f'{"":<34}RSS {figures["rss_start_mb"]:.1f} -> '
                          f'{figures["rss_end_mb"]:.1f} MB (growth {figures["rss_growth_mb"]:+.2f})'
                          f', driver schedule slips {figures["schedule_slips"]}')
+        if 'estimates_received' in figures:
+            lines.append(f'{"":<34}external_torques received: {figures["estimates_received"]}'
+                         f' of {figures.get("received", 0)} replies')
     lines += ['', f'rate sweep (a target stops once it loses > {SATURATED_LOSS:.0%})', header]
     for point in report['sweep']:
         lines.append(row(f'{point["target"]} {point["rate_hz"]} Hz', point))
@@ -669,10 +711,15 @@ def main(argv=None):
     parser.add_argument('--ready-timeout', type=float, default=READY_TIMEOUT,
                         help='driver: wait this long for the first reply [s]')
     parser.add_argument('--target-pid', type=int, default=0, help='driver: target process id')
+    parser.add_argument('--observe', action='store_true',
+                        help="driver: also count the target's external_torques")
+    parser.add_argument('--no-observer', action='store_true',
+                        help='leave out the node with its external-torque observer on')
     arguments = parser.parse_args(argv)
     if arguments.role == 'driver':
         result = drive(arguments.rate, arguments.duration, arguments.warmup,
-                       arguments.executor, arguments.target_pid, arguments.ready_timeout)
+                       arguments.executor, arguments.target_pid, arguments.ready_timeout,
+                       arguments.observe)
         print('DRIVER_JSON ' + json.dumps(result), flush=True)
         os._exit(0)
     report = run(arguments.duration, arguments.segments, arguments.rates,
@@ -680,7 +727,8 @@ def main(argv=None):
                  include_node=False if arguments.no_node else None,
                  driver_executor=arguments.driver_executor,
                  relay_executor=arguments.relay_executor,
-                 log=lambda line: print(line, file=sys.stderr))
+                 log=lambda line: print(line, file=sys.stderr),
+                 include_observer=not arguments.no_observer)
     print(format_table(report))
     print('NODE_JSON ' + json.dumps(report['summary'], sort_keys=True))
     return 0

@@ -25,7 +25,8 @@ tau_actuated_ratio_vs_plain, tau_actuated_ratio_vs_pinocchio, mcg_ratio_vs_pinoc
 e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay, cpu_ratio_vs_relay,
 rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point,
 profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k, sim_step_us,
-sim_deadline_miss_ratio, ...).
+sim_deadline_miss_ratio, observer_us_per_step, observer_ratio_vs_tau, observer_cpu_ratio_vs_relay,
+observer_p50_ratio_vs_relay, ...).
 Absolute times move between runs on a shared machine; the ratios, measured side by side in
 one run, are the figures to compare.
 
@@ -161,7 +162,8 @@ def main(argv=None):
     compute = bench_compute.run(arguments.compute_rounds)
     compute_load = machine_load(counters, cpu_counters())
     print(bench_compute.format_table(compute))
-    print('\n== end to end over DDS: the node vs the null relay ==', flush=True)
+    print('\n== end to end over DDS: the node, and with its observer on, vs the null relay ==',
+          flush=True)
     counters = cpu_counters()
     node = bench_node.run(arguments.duration, arguments.segments,
                           sweep_duration=arguments.sweep_duration,

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The targets of make bench's headline figures (issues 5, 10 to 13, 21), and their verdicts."""
+"""The targets of make bench's headline figures (issues 5, 10 to 13, 21, 22) and their verdicts."""
 
 TARGETS = {
     'tau_ratio_vs_pinocchio': 10.0,
@@ -29,6 +29,9 @@ TARGETS = {
     'profile_bag_ratio_vs_reader': 1.5,
     'identify_seconds_20k': 30.0,
     'sim_deadline_miss_ratio': 0.001,
+    'observer_ratio_vs_tau': 3.0,
+    'observer_cpu_ratio_vs_relay': 1.3,
+    'observer_p50_ratio_vs_relay': 1.2,
 }
 # Figures for which higher is better.
 MINIMUM_TARGETS = {
