@@ -24,7 +24,8 @@ from :mod:`inverse_dynamics.testing`, which needs rclpy, and are imported when f
     model = load_model('config/seed_robot.yaml')
     tau = inverse_dynamics(model, q, qd, qdd)
 
-The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form),
+The subpackages: ``mathematics`` (model, dynamics, kinematics, regressor, closed form,
+the external-torque observer),
 ``robot_files`` (parameter YAML, URDF), ``node`` (the ROS 2 node), ``offline`` (recordings,
 profiles, identification), ``tools`` (the console tools), ``plant`` (the MuJoCo plant).
 """
@@ -33,6 +34,7 @@ import importlib
 
 from inverse_dynamics.mathematics.dynamics import (
     coriolis_matrix,
+    frame_jacobian,
     friction_vector,
     gravity_vector,
     inverse_dynamics,
@@ -71,6 +73,9 @@ _LAZY = {
     'model_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'parameters_from_urdf': 'inverse_dynamics.robot_files.urdf',
     'forward_kinematics': 'inverse_dynamics.mathematics.kinematics',
+    'CollisionDetector': 'inverse_dynamics.mathematics.observer',
+    'external_wrench': 'inverse_dynamics.mathematics.observer',
+    'MomentumObserver': 'inverse_dynamics.mathematics.observer',
     'model_from_parameter_vector': 'inverse_dynamics.mathematics.regressor',
     'model_to_parameter_vector': 'inverse_dynamics.mathematics.regressor',
     'parameter_names': 'inverse_dynamics.mathematics.regressor',
@@ -114,14 +119,17 @@ def __dir__():
 
 __all__ = [
     'closed_loop',
+    'CollisionDetector',
     'complete',
     'ConfigError',
     'convert_urdf',
     'coriolis_matrix',
     'EffortController',
     'excitation_trajectory',
+    'external_wrench',
     'forward_kinematics',
     'Frame',
+    'frame_jacobian',
     'friction_vector',
     'gravity_vector',
     'identify',
@@ -143,6 +151,7 @@ __all__ = [
     'model_to_parameter_vector',
     'model_to_parameters',
     'model_warnings',
+    'MomentumObserver',
     'parameter_names',
     'parameters_from_urdf',
     'Payload',

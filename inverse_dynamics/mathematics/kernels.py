@@ -481,13 +481,15 @@ def gather_finite(source, index, out):
     return finite
 
 
-@njit(**_JIT)
-def _tip_jacobian(packed, q, in_tip_axes, jacobian):
+@njit(inline='always')
+def _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian):
     """
-    Write into jacobian (6 x n) the geometric Jacobian of the last joint frame's origin.
+    Write into jacobian (6 x n) the geometric Jacobian of a frame fixed to joint's link.
 
-    Rows 0-2 are the linear velocity of that origin, rows 3-5 the angular velocity of the last
-    link, per unit joint velocity; in base axes, or in the last joint frame's axes.
+    ``placement`` (4 x 3) is the frame in that joint's frame: rows 0-2 its rotation (frame to
+    joint axes), row 3 its origin [m] (joint -1: the base, whose Jacobian is zero). Rows 0-2 of
+    J are the linear velocity of the frame's origin, rows 3-5 the angular velocity of the link,
+    per unit joint velocity; in base axes, or in the frame's own axes.
     """
     n = q.shape[0]
     rot = np.empty((n, 3, 3))
@@ -497,7 +499,7 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
     origins = np.empty((n, 3))
     current = np.eye(3)
     px = py = pz = 0.0
-    for i in range(n):
+    for i in range(joint + 1):
         dx, dy, dz = _rotate(current, pos[i, 0], pos[i, 1], pos[i, 2])
         px, py, pz = px + dx, py + dy, pz + dz
         following = np.empty((3, 3))
@@ -508,7 +510,19 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
         current = following
         rotations[i] = current
         origins[i, 0], origins[i, 1], origins[i, 2] = px, py, pz
+    # The frame: its origin in the base, its axes (frame to base)
+    dx, dy, dz = _rotate(current, placement[3, 0], placement[3, 1], placement[3, 2])
+    px, py, pz = px + dx, py + dy, pz + dz
+    axes = np.empty((3, 3))
+    for r in range(3):
+        for c in range(3):
+            axes[r, c] = (current[r, 0] * placement[0, c] + current[r, 1] * placement[1, c]
+                          + current[r, 2] * placement[2, c])
     for j in range(n):
+        if j > joint:
+            for k in range(6):
+                jacobian[k, j] = 0.0
+            continue
         row = packed[j]
         zx, zy, zz = _rotate(rotations[j], row[_AXIS], row[_AXIS + 1], row[_AXIS + 2])
         if row[_PRISMATIC] > 0.5:
@@ -517,11 +531,31 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
             lx, ly, lz = _cross(zx, zy, zz, px - origins[j, 0], py - origins[j, 1],
                                 pz - origins[j, 2])
             ax, ay, az = zx, zy, zz
-        if in_tip_axes:
-            lx, ly, lz = _rotate_back(current, lx, ly, lz)
-            ax, ay, az = _rotate_back(current, ax, ay, az)
+        if in_frame_axes:
+            lx, ly, lz = _rotate_back(axes, lx, ly, lz)
+            ax, ay, az = _rotate_back(axes, ax, ay, az)
         jacobian[0, j], jacobian[1, j], jacobian[2, j] = lx, ly, lz
         jacobian[3, j], jacobian[4, j], jacobian[5, j] = ax, ay, az
+
+
+@njit(**_JIT)
+def _frame_jacobian(packed, q, joint, placement, in_frame_axes, jacobian):
+    """Write the 6 x n Jacobian of a frame fixed to joint's link (see _frame_jacobian_inline)."""
+    _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian)
+
+
+@njit(**_JIT)
+def _tip_jacobian(packed, q, in_tip_axes, jacobian):
+    """
+    Write into jacobian (6 x n) the geometric Jacobian of the last joint frame's origin.
+
+    Rows 0-2 are the linear velocity of that origin, rows 3-5 the angular velocity of the last
+    link, per unit joint velocity; in base axes, or in the last joint frame's axes.
+    """
+    placement = np.zeros((4, 3))
+    for i in range(3):
+        placement[i, i] = 1.0
+    _frame_jacobian_inline(packed, q, q.shape[0] - 1, placement, in_tip_axes, jacobian)
 
 
 @njit(**_JIT)
@@ -535,6 +569,137 @@ def _add_wrench(packed, q, wrench, in_tip_axes, tau):
         for k in range(6):
             total += jacobian[k, j] * wrench[k]
         tau[j] += total
+
+
+@njit(inline='always')
+def _solve_positive_definite(matrix, vector):
+    """
+    Solve matrix x = vector for a symmetric positive definite matrix, by Cholesky, in place.
+
+    ``vector`` becomes x and the lower triangle of ``matrix`` its factor L (L L^T = matrix).
+    Return false, leaving both half-written, if the matrix is not positive definite.
+    """
+    m = vector.shape[0]
+    for j in range(m):
+        total = matrix[j, j]
+        for k in range(j):
+            total -= matrix[j, k] * matrix[j, k]
+        if not total > 0.0:
+            return False
+        diagonal = math.sqrt(total)
+        matrix[j, j] = diagonal
+        for i in range(j + 1, m):
+            total = matrix[i, j]
+            for k in range(j):
+                total -= matrix[i, k] * matrix[j, k]
+            matrix[i, j] = total / diagonal
+    for i in range(m):  # L y = vector
+        total = vector[i]
+        for k in range(i):
+            total -= matrix[i, k] * vector[k]
+        vector[i] = total / matrix[i, i]
+    for i in range(m - 1, -1, -1):  # L^T x = y
+        total = vector[i]
+        for k in range(i + 1, m):
+            total -= matrix[k, i] * vector[k]
+        vector[i] = total / matrix[i, i]
+    return True
+
+
+@njit(**_JIT)
+def _frame_wrench(packed, q, joint, placement, in_frame_axes, torques, damping, wrench):
+    """
+    Write into wrench the damped least-squares w with J^T w = torques, J the frame's Jacobian.
+
+    w = (J J^T + damping^2 E)^-1 J torques, computed as J (J^T J + damping^2 E)^-1 torques when
+    the chain has at most six joints (the smaller system; the two are equal). Return false if
+    the system is not positive definite (damping 0 at a singular configuration) or the wrench
+    not finite (overflow).
+    """
+    n = q.shape[0]
+    jacobian = np.empty((6, n))
+    _frame_jacobian_inline(packed, q, joint, placement, in_frame_axes, jacobian)
+    squared = damping * damping
+    if n <= 6:
+        gram = np.empty((n, n))
+        for i in range(n):
+            for j in range(n):
+                total = 0.0
+                for k in range(6):
+                    total += jacobian[k, i] * jacobian[k, j]
+                gram[i, j] = total
+            gram[i, i] += squared
+        solution = torques.copy()
+        if not _solve_positive_definite(gram, solution):
+            return False
+        finite = True
+        for k in range(6):
+            total = 0.0
+            for j in range(n):
+                total += jacobian[k, j] * solution[j]
+            wrench[k] = total
+            finite = finite and math.isfinite(total)
+        return finite
+    gram = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):
+            total = 0.0
+            for k in range(n):
+                total += jacobian[i, k] * jacobian[j, k]
+            gram[i, j] = total
+        gram[i, i] += squared
+    solution = np.empty(6)
+    for i in range(6):
+        total = 0.0
+        for k in range(n):
+            total += jacobian[i, k] * torques[k]
+        solution[i] = total
+    if not _solve_positive_definite(gram, solution):
+        return False
+    finite = True
+    for k in range(6):
+        wrench[k] = solution[k]
+        finite = finite and math.isfinite(solution[k])
+    return finite
+
+
+@njit(**_JIT)
+def _observer_step(packed, gravity, q, qd, effort, gain, dt, state, torques):
+    """
+    Advance the momentum observer by one sample; return whether every new value is finite.
+
+    state[0] holds the last sample's momentum p = M(q) qd, state[1] its integrand
+    beta = effort + dM/dt qd - (C qd + g + tau_f), which is tau + C^T qd - g with the friction
+    taken off the effort (C^T qd = dM/dt qd - C qd). torques holds r. With dt > 0,
+    r += (1 - exp(-gain dt)) (w - r), w = (p - p_last) / dt - (beta + beta_last) / 2 the
+    external effort over the step; with dt <= 0 the observer starts at this sample (r = 0). Both
+    products come from one pass each: p and dM/dt qd from the forward-mode mass product, C qd +
+    g + tau_f from the RNEA at qdd = 0. Nothing is written unless all of it is finite.
+    """
+    n = q.shape[0]
+    rot = np.empty((n, 3, 3))
+    pos = np.empty((n, 3))
+    _frames(packed, q, rot, pos)
+    momentum = np.empty(n)
+    momentum_dot = np.empty(n)
+    beta = np.empty(n)
+    _mass_product(packed, rot, pos, qd, qd, momentum, momentum_dot)
+    zero = np.zeros(n)
+    _rnea_at(packed, gravity, rot, pos, qd, zero, qd, beta)
+    estimate = np.zeros(n)
+    for i in range(n):
+        beta[i] = effort[i] + momentum_dot[i] - beta[i]
+        if dt > 0.0:
+            measured = (momentum[i] - state[0, i]) / dt - 0.5 * (beta[i] + state[1, i])
+            estimate[i] = torques[i] - math.expm1(-gain[i] * dt) * (measured - torques[i])
+        if not (math.isfinite(momentum[i]) and math.isfinite(beta[i])
+                and math.isfinite(estimate[i])):
+            return False
+    for i in range(n):
+        state[0, i] = momentum[i]
+        state[1, i] = beta[i]
+        torques[i] = estimate[i]
+    return True
 
 
 @njit(inline='always')
