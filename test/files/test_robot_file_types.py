@@ -75,7 +75,8 @@ def test_the_issue_s_joints_values(tmp_path, value, message):
     ('shoulder.inertia', 5, 'shoulder.inertia: must be a map of ixx, ixy, ixz, iyy, iyz, izz '
      '[kg m^2], got 5'),
     ('shoulder', 5, "shoulder: must be a map of the joint's parameters (type, axis, origin_xyz, "
-     'origin_rpy, mass, com, inertia, effort_limit, armature, friction), got 5'),
+     'origin_rpy, mass, com, inertia, effort_limit, armature, friction, '
+     'collision_threshold), got 5'),
     ('gravity', {'x': 1.0}, 'gravity: must be a single value, not a map (got gravity.x)'),
     ('enabled', {'x': 1.0}, 'enabled: must be a single value, not a map (got enabled.x)'),
     ('use_sim_time', 6, 'use_sim_time: must be true or false, got 6'),

@@ -184,6 +184,9 @@ def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path
     threshold = 0.5 * expected_push[joint]
     node, probe, listener = observed(
         observer_gain=100.0, collision_hold=0.03,
+        # one diagnostics period for the whole run: its largest |r| is the push's, however
+        # slowly a loaded machine goes through the samples
+        diagnostics_period=3600.0,
         **{f'{JOINTS[joint]}.collision_threshold': float(threshold)})
     listener.wait_count(listener.collisions, 1)  # false when the observer starts
     assert listener.collisions[-1].data is False
