@@ -43,6 +43,7 @@ EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params', 'to
 SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
 SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
+START_TIMEOUT = 180.0  # [s] from start to 'subscribed to', a first start's compile included
 COMPILING = 'compiling the dynamics kernels (first start only'
 
 
@@ -110,10 +111,12 @@ def _check_node_finds_default_robot(program: Path, share: Path, env: dict):
                                text=True)
     lines = []
     try:
-        deadline = time.monotonic() + 30.0
+        # A fresh install has no numba cache: its first start compiles the kernels, which on a
+        # loaded 2-core machine has taken over 30 s (how long is the benchmarks' figure, not
+        # this test's); select() bounds each wait, so a node that hangs still fails here.
+        deadline = time.monotonic() + START_TIMEOUT
         with selectors.DefaultSelector() as selector:
             selector.register(process.stdout, selectors.EVENT_READ)
-            # select() bounds each wait, so a node that hangs silently fails here, in 30 s
             while selector.select(timeout=max(0.0, deadline - time.monotonic())):
                 line = process.stdout.readline()
                 if not line:
