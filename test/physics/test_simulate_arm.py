@@ -160,7 +160,11 @@ def test_noise_per_field_with_a_seed(arm):
 
 
 def test_a_push_moves_the_held_arm_away(ros):
-    with closed_loop(CONFIG / 'seed_robot.yaml', arm_parameters={'initial_positions': Q0},
+    # A long command_timeout: on a loaded machine one gap of 0.1 s (the default) in the node's
+    # commands drops the arm for a moment, and gravity compensation then lets it coast; this
+    # test is about the push (the timeout has a test of its own).
+    parameters = {'initial_positions': Q0, 'command_timeout': 10.0}
+    with closed_loop(CONFIG / 'seed_robot.yaml', arm_parameters=parameters,
                      domain_id=ros.domain_id) as loop:
         talker = Talker(loop.ros, loop.namespace)
         try:
@@ -175,7 +179,8 @@ def test_a_push_moves_the_held_arm_away(ros):
                 recorder.samples(start)['position'][-1] - Q0).max() > 0.05, START_TIMEOUT)
         finally:
             talker.destroy()
-    assert np.abs(still - Q0).max() < 1e-6
+        output = loop.arm.output
+    assert np.abs(still - Q0).max() < 1e-6, output
 
 
 def test_robot_description_mode(arm, ros):
