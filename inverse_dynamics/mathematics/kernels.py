@@ -495,18 +495,21 @@ def _tip_jacobian(packed, q, in_tip_axes, jacobian):
     _frames(packed, q, rot, pos)
     rotations = np.empty((n, 3, 3))  # joint frames in the base
     origins = np.empty((n, 3))
-    current = np.eye(3)
+    # Element by element: np.eye and an array assignment (rotations[i] = ...) cost seconds of
+    # compile time each (about 9 s of this kernel's 10 s), loops nothing.
+    current = np.zeros((3, 3))
+    for r in range(3):
+        current[r, r] = 1.0
     px = py = pz = 0.0
     for i in range(n):
         dx, dy, dz = _rotate(current, pos[i, 0], pos[i, 1], pos[i, 2])
         px, py, pz = px + dx, py + dy, pz + dz
-        following = np.empty((3, 3))
+        following = rotations[i]
         for r in range(3):
             for c in range(3):
                 following[r, c] = (current[r, 0] * rot[i, 0, c] + current[r, 1] * rot[i, 1, c]
                                    + current[r, 2] * rot[i, 2, c])
         current = following
-        rotations[i] = current
         origins[i, 0], origins[i, 1], origins[i, 2] = px, py, pz
     for j in range(n):
         row = packed[j]
