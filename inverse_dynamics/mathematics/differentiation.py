@@ -24,8 +24,8 @@ rad and m for positions.
 import math
 from typing import Optional
 
-from inverse_dynamics.mathematics.kernels import register_kernels
-from numba import njit
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
+from numba import njit, types
 import numpy as np
 
 AUTO_GAP_FACTOR = 5.0  # automatic gap limit: this many median stamp steps
@@ -216,9 +216,7 @@ def _median(values: list) -> float:
     return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
 
 
-def _compile():
-    vector = np.zeros(1)
-    _difference(vector, vector, vector, 1.0, 0.5, True, np.empty(1))
-
-
-register_kernels((_difference,), _compile)
+# The node's differences (joint states): inputs read-only, the output writable.
+register_kernels('joint states', {_difference: (
+    argument_type(1), argument_type(1), argument_type(1), types.float64, types.float64,
+    types.boolean, argument_type(1, writable=True))})

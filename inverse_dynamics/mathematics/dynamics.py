@@ -36,14 +36,16 @@ after the first run): interpreted Python costs some hundred microseconds per RNE
 kHz budget. The public functions check array shapes, because the compiled kernels trust them.
 """
 
-import array
 import weakref
 
+from inverse_dynamics.mathematics.compilation import (
+    argument_type, MESSAGE_BUFFER, register_kernels)
 from inverse_dynamics.mathematics.kernels import (
     _add_friction, _mass_and_coriolis, _mass_matrix, _pack, _rnea, _rnea_at_frames, _rnea_batch,
     _rnea_friction, _saturated_batch, _saturated_rnea, _saturated_rnea_wrench, _terms_batch,
-    _tip_jacobian, gather_finite, register_kernels)
-from inverse_dynamics.mathematics.model import make_joint, make_model, RobotModel
+    _tip_jacobian, gather_finite)
+from inverse_dynamics.mathematics.model import RobotModel
+from numba import types
 import numpy as np
 
 _ZERO_GRAVITY = np.zeros(3)
@@ -410,31 +412,43 @@ def friction_vector(model: RobotModel, qd) -> np.ndarray:
     return tau
 
 
-def _compile():
-    prepared = prepare(make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)],
-                                  source='<compile>'))
-    vector, matrix, samples = np.zeros(1), np.empty((1, 1)), np.zeros((1, 1))
-    prepared.inverse_dynamics_into(vector, vector, vector, vector, np.empty(1))
-    prepared.saturated_inverse_dynamics(vector, vector, vector, vector, np.empty(1),
-                                        np.zeros(1, dtype=bool))
-    prepared.inverse_dynamics_batch_into(samples, samples, samples, samples, np.empty((1, 1)))
-    prepared.friction_into(vector, np.empty(1))
-    flags = np.zeros(1, dtype=bool)
-    prepared.saturated_inverse_dynamics_wrench(vector, vector, vector, vector, np.zeros(6), True,
-                                               np.empty(1), flags)
-    prepared.saturated_batch_into(samples, samples, samples, samples, np.empty((1, 1)),
-                                  np.zeros((1, 1), dtype=bool))
-    prepared.tip_jacobian_into(vector, True, np.empty((6, 1)))
-    inverse_dynamics_terms_batch(prepared.model, samples, samples, samples)
-    for with_friction in (True, False):  # the two kernels of inverse_dynamics()
-        inverse_dynamics(prepared.model, vector, vector, vector, include_friction=with_friction)
-    gravity_vector(prepared.model, vector)
-    prepared.mass_matrix_into(vector, matrix)
-    prepared.mass_and_coriolis_into(vector, vector, matrix, np.empty((1, 1)))
-    # The node reads its messages' array.array buffers.
-    gather_finite(array.array('d', [0.0]), np.zeros(1, dtype=np.intp), np.empty(1))
-
-
-register_kernels((gather_finite, _rnea, _rnea_friction, _rnea_at_frames, _saturated_rnea,
-                  _saturated_rnea_wrench, _saturated_batch, _rnea_batch, _terms_batch,
-                  _mass_matrix, _mass_and_coriolis, _add_friction, _tip_jacobian), _compile)
+# Each kernel's one compiled version: inputs read-only (writable arrays convert), outputs
+# writable. The uses are what programs compile up front (compilation.compile_kernels).
+_MODEL = argument_type(2)  # the packed rows
+_IN = argument_type(1)  # gravity, q, qd, qdd, friction velocities, limits, wrench
+_OUT = argument_type(1, writable=True)
+_SAMPLES = argument_type(2)
+_OUT_SAMPLES = argument_type(2, writable=True)
+_MATRIX = argument_type(2, writable=True)
+_FLAGS = argument_type(1, types.boolean, writable=True)
+register_kernels('joint states', {  # the node's hot path: it compiles these before it starts
+    gather_finite: (MESSAGE_BUFFER, argument_type(1, types.intp), _OUT),
+    _saturated_rnea: (_MODEL, _IN, _IN, _IN, _IN, _IN, _IN, _OUT, _FLAGS),
+})
+register_kernels('tip wrench', {
+    _saturated_rnea_wrench: (_MODEL, _IN, _IN, _IN, _IN, _IN, _IN, types.boolean, _IN, _OUT,
+                             _FLAGS),
+})
+register_kernels('trajectories', {
+    _saturated_batch: (_MODEL, _IN, _SAMPLES, _SAMPLES, _SAMPLES, _SAMPLES, _IN, _OUT_SAMPLES,
+                       argument_type(2, types.boolean, writable=True)),
+})
+register_kernels('one state', {  # compute_torques: M, C, g, tau_f and tau at one state
+    _rnea: (_MODEL, _IN, _IN, _IN, _IN, _IN, _OUT),
+    _mass_and_coriolis: (_MODEL, _IN, _IN, _MATRIX, _MATRIX),
+    _add_friction: (_MODEL, _IN, _OUT),
+})
+register_kernels('functions', {  # inverse_dynamics(), mass_matrix(), tip_jacobian()
+    _rnea_friction: (_MODEL, _IN, _IN, _IN, _IN, _OUT),
+    _mass_matrix: (_MODEL, _IN, _MATRIX),
+    _tip_jacobian: (_MODEL, _IN, types.boolean, _MATRIX),
+})
+register_kernels('batches', {
+    _rnea_batch: (_MODEL, _IN, _SAMPLES, _SAMPLES, _SAMPLES, _SAMPLES, _OUT_SAMPLES),
+})
+register_kernels('terms', {
+    _rnea_at_frames: (_MODEL, _IN, argument_type(3, writable=True), _MATRIX, _IN, _IN, _IN,
+                      _OUT),
+    _terms_batch: (_MODEL, _IN, _SAMPLES, _SAMPLES, _SAMPLES, _OUT_SAMPLES, _OUT_SAMPLES,
+                   _OUT_SAMPLES, _OUT_SAMPLES),
+})

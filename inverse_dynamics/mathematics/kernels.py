@@ -13,14 +13,13 @@
 # limitations under the License.
 
 """
-The compiled kernels of the rigid-body dynamics, the packed model they read, and their registry.
+The compiled kernels of the rigid-body dynamics and the packed model they read.
 
 Legend and algorithms: :mod:`inverse_dynamics.mathematics.dynamics`, whose functions are the
-way in (they check what these kernels trust). The packed-column constants and every kernel
-that reads them live in this one file, because numba's disk cache keys on the file that
-defines a kernel. Every module with numba kernels registers them here
-(:func:`register_kernels`), so that a program can say that it compiles, and compile once.
-Imports numpy, numba and the model only.
+way in (they check what these kernels trust) and which registers these kernels with their
+argument types (:mod:`inverse_dynamics.mathematics.compilation`). The packed-column constants
+and every kernel that reads them live in this one file, because numba's disk cache keys on the
+file that defines a kernel. Imports numpy, numba and the model only.
 """
 
 import math
@@ -467,7 +466,7 @@ def gather_finite(source, index, out):
 
     A hot-path kernel (the node's): it trusts its arguments, so check them first.
 
-    :param source: float64 values, any buffer (numpy array or ``array.array('d')``).
+    :param source: float64 values of an ``array.array('d')`` (a message field).
     :param index: int array, ``out.shape[0]`` positions into ``source``, all in range.
     :param out: float64 array to fill.
     :return: true if no value is NaN or infinite.
@@ -588,49 +587,3 @@ def _saturated_batch(packed, gravity, q, qd, qdd, friction_qd, limits, tau, satu
             return -1
         clipped += count
     return clipped
-
-
-COMPILING_MESSAGE = ('compiling the dynamics kernels (first start only, cached on disk '
-                     'afterwards; this takes up to half a minute)')
-# Every module with numba kernels registers them here, with a function that compiles them with
-# the argument types it calls them with: (kernels, compile function).
-_REGISTERED = []
-
-
-def register_kernels(kernels, compile_function):
-    """
-    Register a module's cached numba kernels for :func:`kernels_cached`, :func:`compile_kernels`.
-
-    :param kernels: the dispatchers (``@njit(cache=True)`` functions).
-    :param compile_function: a function of no arguments that calls each of them once with the
-        argument types the module uses.
-    """
-    _REGISTERED.append((tuple(kernels), compile_function))
-
-
-def _cached(kernels) -> bool:
-    try:
-        return all(kernel._cache._cache_file._load_index() for kernel in kernels)
-    except (AttributeError, OSError, TypeError, ValueError):
-        return True  # numba's cache internals moved: stay quiet rather than fail
-
-
-def kernels_cached() -> bool:
-    """
-    Return whether numba's disk cache holds compiled code for every registered kernel.
-
-    When it does not (a new install, or an edited module), the first call of each kernel
-    compiles it, which takes seconds: callers say so (:data:`COMPILING_MESSAGE`) and call
-    :func:`compile_kernels`, instead of pausing silently later. The kernels of the modules
-    imported so far count (this one's, and those of, e.g., the recording reader).
-
-    :return: false when the next first calls will compile.
-    """
-    return all(_cached(kernels) for kernels, _ in _REGISTERED)
-
-
-def compile_kernels():
-    """Compile (or load from the disk cache) every registered kernel, as its module uses it."""
-    for kernels, compile_function in _REGISTERED:
-        if not _cached(kernels):
-            compile_function()

@@ -69,11 +69,12 @@ import math
 from typing import Tuple
 import weakref
 
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.dynamics import _samples, _vector, inverse_dynamics, prepare
-from inverse_dynamics.mathematics.kernels import _cross, _frames, _rotate_back, register_kernels
+from inverse_dynamics.mathematics.kernels import _cross, _frames, _rotate_back
 from inverse_dynamics.mathematics.model import (
     combine_bodies, ConfigError, make_joint, make_model, model_from_parameters, RobotModel)
-from numba import njit
+from numba import njit, types
 import numpy as np
 
 LINK_PARAMETER_NAMES = ('m', 'mcx', 'mcy', 'mcz', 'ixx', 'ixy', 'iyy', 'ixz', 'iyz', 'izz')
@@ -251,7 +252,10 @@ def _batch(model: RobotModel, q, qd, qdd, smoothing) -> np.ndarray:
     return out
 
 
-register_kernels((_regressor, _regressor_batch), _checked_kernels)
+register_kernels('regressor', {_regressor_batch: (
+    argument_type(2), argument_type(2), argument_type(1, types.boolean), argument_type(1),
+    argument_type(1), argument_type(2), argument_type(2), argument_type(2),
+    argument_type(3, writable=True))})
 
 
 def parameter_count(model: RobotModel) -> int:

@@ -39,7 +39,8 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, WrenchStamped
-from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.compilation import (
+    compile_in_background, compile_kernels, report_compiles)
 from inverse_dynamics.mathematics.model import ConfigError, RobotModel
 from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
@@ -144,9 +145,11 @@ class InverseDynamicsNode(Node):
             self._declare(name, startup.values[name], ParameterDescriptor(
                 description=describe_model_parameter(name), dynamic_typing=True,
                 read_only=name in _READ_ONLY_MODEL_PARAMETERS))
-        if not kernels_cached():
-            self._logger.info(COMPILING_MESSAGE)
-            compile_kernels()
+        # The joint_states path compiles now (after an install only; each kernel says so), the
+        # tip wrench and trajectory paths meanwhile in a process of their own.
+        report_compiles(self._logger.info)
+        compile_kernels(['joint states'])
+        compile_in_background(['tip wrench', 'trajectories'])
         configuration = configure(self._current_values(), self._model_names, self._source)
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.

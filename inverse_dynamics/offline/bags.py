@@ -30,11 +30,11 @@ import struct
 import tempfile
 from typing import Dict, Optional, Sequence, Tuple
 
-from inverse_dynamics.mathematics.kernels import register_kernels
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.offline.csv_files import _check_increasing
 from inverse_dynamics.offline.outputs import one_line, write_error
-from numba import njit
+from numba import njit, types
 import numpy as np
 
 JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
@@ -474,14 +474,11 @@ def _write_bag(bag, rosbag2, typesys, stamps, joint_names, arrays, topic, storag
             writer.write(connection, stamp, serialize(message, JOINT_STATE_TYPE))
 
 
-def _compile():
-    # The reader's kernels, on an empty JointState (no rosbags needed).
-    message = np.zeros(36, dtype=np.uint8)
-    message[1] = 1
-    message[16] = 1
-    table = np.empty((1, 10), dtype=np.int64)
-    _parse_joint_state_cdr(message, np.zeros(1, dtype=np.int64), np.full(1, 36), table)
-    _same_names(message, table, np.empty(1, dtype=bool))
-
-
-register_kernels((_parse_joint_state_cdr, _same_names), _compile)
+# The messages' bytes are read-only (numpy views of bytes); the tables are written.
+register_kernels('bag reader', {
+    _parse_joint_state_cdr: (argument_type(1, types.uint8), argument_type(1, types.int64),
+                             argument_type(1, types.int64),
+                             argument_type(2, types.int64, writable=True)),
+    _same_names: (argument_type(1, types.uint8), argument_type(2, types.int64),
+                  argument_type(1, types.boolean, writable=True)),
+})

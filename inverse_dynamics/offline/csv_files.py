@@ -32,14 +32,13 @@ import math
 import mmap
 import os
 import re
-import tempfile
 from typing import Dict, Tuple
 import warnings
 
-from inverse_dynamics.mathematics.kernels import register_kernels
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.offline.outputs import write_atomically
-from numba import njit
+from numba import njit, types
 import numpy as np
 
 KINDS = ('position', 'velocity', 'acceleration', 'effort')
@@ -780,11 +779,15 @@ def _csv_rows(table: np.ndarray) -> bytes:
     return ((row_format * len(table)) % tuple(table.ravel().tolist())).encode('ascii')
 
 
-def _compile():
-    with tempfile.TemporaryDirectory() as directory:
-        path = os.path.join(directory, 'compile.csv')
-        write_csv(path, np.array([0.0, 0.1]), {'position.j': np.array([0.25, -0.5])})
-        read_csv_file(path, ('j',))
-
-
-register_kernels((_count_lines, _parse_rows, _format_rows), _compile)
+# Inputs read-only (the file's bytes are), outputs writable.
+register_kernels('CSV reader', {
+    _count_lines: (argument_type(1, types.uint8), types.int64, types.int64),
+    _parse_rows: (argument_type(1, types.uint8), types.int64, types.int64, types.int64,
+                  argument_type(1, types.int64), argument_type(1, types.int64), types.int64,
+                  argument_type(1, writable=True), argument_type(2, types.int64, writable=True),
+                  argument_type(1), argument_type(1)),
+})
+register_kernels('CSV writer', {
+    _format_rows: (argument_type(2), argument_type(1, types.uint8, writable=True),
+                   argument_type(1), argument_type(1)),
+})

@@ -26,11 +26,11 @@ from dataclasses import dataclass
 import os
 import uuid
 
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.dynamics import inverse_dynamics_terms_batch, prepare
-from inverse_dynamics.mathematics.kernels import register_kernels
 from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.offline.csv_files import available_cores, map_in_threads
-from numba import njit
+from numba import njit, types
 import numpy as np
 
 
@@ -151,10 +151,9 @@ def _blocks(samples: int):
         yield slice(first, min(first + _BLOCK, samples))
 
 
-def _writable(values, rows) -> np.ndarray:
-    # numba compiles read-only arrays (the recording's) as a type of their own, which
-    # compile_kernels() does not prepare: a copy keeps to the compiled, cached code.
-    return np.array(values[rows])
+def _rows_of(values, rows) -> np.ndarray:
+    # The kernels take the recording's read-only arrays as they are; a copy only if strided.
+    return np.ascontiguousarray(values[rows])
 
 
 def compute_efforts(model, recording, progress=None) -> np.ndarray:
@@ -170,9 +169,9 @@ def compute_efforts(model, recording, progress=None) -> np.ndarray:
     tau = np.empty((recording.samples, model.dof))
 
     def block(rows):
-        qd = _writable(recording.velocity, rows)
+        qd = _rows_of(recording.velocity, rows)
         prepared.inverse_dynamics_batch_into(
-            _writable(recording.position, rows), qd, _writable(recording.acceleration, rows),
+            _rows_of(recording.position, rows), qd, _rows_of(recording.acceleration, rows),
             qd, tau[rows])
         return rows
 
@@ -195,7 +194,7 @@ def compute_terms(model, recording, progress=None):
 
     def block(rows):
         values = inverse_dynamics_terms_batch(
-            model, *(_writable(values, rows) for values in (
+            model, *(_rows_of(values, rows) for values in (
                 recording.position, recording.velocity, recording.acceleration)))
         for name in TERMS:
             terms[name][rows] = values[name]
@@ -321,14 +320,11 @@ def _remove_quietly(path: str) -> None:
         pass
 
 
-def _compile_summary() -> None:
-    # With the argument types of a run: a recording's time and velocity are read-only.
-    time, velocity = np.arange(2.0), np.zeros((2, 1))
-    time.flags.writeable = velocity.flags.writeable = False
-    summarize(time, np.zeros((2, 1)), velocity, np.full(1, np.inf))
-
-
-register_kernels((_summary_pass,), _compile_summary)
+# The recording's arrays are read-only, the summary's are written.
+_WRITTEN = argument_type(1, writable=True)
+register_kernels('profile summary', {_summary_pass: (
+    argument_type(1), argument_type(2), argument_type(2), _WRITTEN,
+    argument_type(1, types.int64, writable=True), _WRITTEN, _WRITTEN, _WRITTEN)})
 
 
 # --- Times in messages ----------------------------------------------------------------------

@@ -34,10 +34,10 @@ import math
 import sys
 
 from inverse_dynamics.mathematics import symbolic
+from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
 from inverse_dynamics.mathematics.dynamics import (
-    friction_vector, gravity_vector, inverse_dynamics, mass_and_coriolis, TIP_FRAMES, tip_jacobian,
+    friction_vector, gravity_vector, mass_and_coriolis, prepare, TIP_FRAMES, tip_jacobian,
     wrench_efforts)
-from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
 from inverse_dynamics.mathematics.kinematics import kinematics_dict, kinematics_text
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings
 from inverse_dynamics.robot_files.params_file import load_model
@@ -210,14 +210,17 @@ def main(argv=None) -> int:
         for values in (q, qd, qdd):
             values[revolute] = np.radians(values[revolute])
 
-    if not kernels_cached():
-        print(f'{PROGRAM}: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
-        compile_kernels()
+    # After an install, the first run compiles its kernels, in two processes, and says so (the
+    # Jacobian's on its first call); later runs load them from the disk cache.
+    report_compiles(_progress)
+    compile_kernels(['one state'], processes=2)
     mass, coriolis = mass_and_coriolis(model, q, qd)
     # (text label, JSON key, value), in the order they are printed
     results = [('M', 'M', mass), ('C', 'C', coriolis), ('g', 'g', gravity_vector(model, q)),
                ('f', 'friction', friction_vector(model, qd))]
-    tau = inverse_dynamics(model, q, qd, qdd)
+    # inverse_dynamics() but with g's kernel (the RNEA with the friction at qd): one compile less
+    tau = np.empty(model.dof)
+    prepare(model).inverse_dynamics_into(q, qd, qdd, qd, tau)
     if wrench is not None:
         from_wrench = wrench_efforts(model, q, wrench, args.wrench_frame)
         results.append(('J^T w', 'wrench_efforts', from_wrench))

@@ -36,7 +36,8 @@ import os
 import sys
 from xml.etree import ElementTree
 
-from inverse_dynamics.mathematics import dynamics, kernels
+from inverse_dynamics.mathematics import dynamics
+from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
 from inverse_dynamics.mathematics.model import ConfigError, model_to_parameters, RobotModel
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
@@ -106,6 +107,7 @@ def main(argv=None) -> int:
     arguments = sys.argv[1:] if argv is None else argv
     parser = build_parser()
     args = parser.parse_args(join_negative_values(arguments, ('--limits',)))
+    report_compiles(lambda line: print(f'{PROGRAM}: {line}', file=sys.stderr, flush=True))
     if args.excite is not None:
         if args.input is not None:
             parser.error('--excite writes a trajectory: give no INPUT with it')
@@ -122,11 +124,10 @@ def main(argv=None) -> int:
         return fail(PROGRAM, error)
 
 
-def _compile():
-    # The kernels of every module imported: dynamics, regressor, recording.
-    if not kernels.kernels_cached():
-        print(f'{PROGRAM}: {kernels.COMPILING_MESSAGE}', file=sys.stderr, flush=True)
-        kernels.compile_kernels()
+def _compile(uses):
+    # After an install, the first run compiles the kernels it uses, in two processes, and says
+    # so (the readers' compile on their first call); later runs load them from the disk cache.
+    compile_kernels(uses, processes=2)
 
 
 # --- Identification -----------------------------------------------------------------------
@@ -170,7 +171,7 @@ def _identify(args, model: RobotModel) -> int:
         raise ConfigError(f'{args.input}: {fitted} samples to fit, too few to identify '
                           f'{free_count} parameters (at least {needed}: two efforts per '
                           'parameter)')
-    _compile()
+    _compile(['regressor', 'batches'])
     data = regression_data(model, q[fit], qd[fit], qdd[fit], tau[fit])
     result = identify(model, data, groups)
     fitting = (q[fit], qd[fit], qdd[fit], tau[fit])
@@ -366,7 +367,7 @@ def _excite(args, model: RobotModel) -> int:
         limits = default_limits(model, urdf_limits(args.urdf, model), args.urdf)
     else:
         limits = default_limits(model)
-    _compile()
+    _compile(['regressor', 'CSV writer'])
     excitation = excitation_trajectory(model, args.duration, args.rate, limits)
     band = excitation.harmonics / excitation.period
     lines = [f'{PROGRAM}: excitation for {args.params_file}: a Fourier series of '

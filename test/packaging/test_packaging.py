@@ -43,7 +43,9 @@ EXECUTABLES = ('inverse_dynamics_node', 'compute_torques', 'urdf_to_params', 'to
 SEED_POSITION = ','.join(repr(value) for value in seed_case.Q.tolist())
 SEED_VELOCITY = ','.join(repr(value) for value in seed_case.QD.tolist())
 TIMEOUT = 120.0
-COMPILING = 'compiling the dynamics kernels (first start only'
+COMPILING = 'compiling numba kernels (first run only: cached on disk afterwards)'
+# What the node compiles before it starts (the rest compiles in a background process).
+COMPILING_NODE = f'{COMPILING}: 3 for joint states ...'
 
 
 def _copy_source(destination: Path) -> Path:
@@ -192,13 +194,15 @@ def test_pip_install_gives_console_scripts(tmp_path):
         assert os.access(target / 'bin' / name, os.X_OK), name
     share = target / 'share' / PACKAGE
     _check_imported_from(target, env)
-    # The node starts first on this install: it compiles the kernels, and says so, once.
-    first = _check_node_finds_default_robot(target / 'bin' / 'inverse_dynamics_node', share, env)
-    assert COMPILING in first
+    # The node starts first on this install: it compiles what its joint_states path needs, and
+    # says so, once; compute_torques compiles its own kernels on its first run, and only then.
+    node = target / 'bin' / 'inverse_dynamics_node'
+    assert COMPILING_NODE in _check_node_finds_default_robot(node, share, env)
+    assert COMPILING in _check_compute_torques(target / 'bin' / 'compute_torques',
+                                               share / 'config' / 'seed_robot.yaml', env)
     assert COMPILING not in _check_compute_torques(target / 'bin' / 'compute_torques',
                                                    share / 'config' / 'seed_robot.yaml', env)
-    assert COMPILING not in _check_node_finds_default_robot(
-        target / 'bin' / 'inverse_dynamics_node', share, env)
+    assert COMPILING_NODE not in _check_node_finds_default_robot(node, share, env)
     # The offline tools' own kernels (the CSV reader's, the summary's) are compiled on their
     # first run, with the same message, and only then.
     robot = share / 'config' / 'seed_robot.yaml'
