@@ -27,6 +27,7 @@ import argparse
 import re
 import sys
 import textwrap
+import time
 
 # A value that starts like a negative number: -0.5, -.5, -1e-3, -0,0,0
 _NEGATIVE = re.compile(r'-(\d|\.\d)')
@@ -85,11 +86,17 @@ def node_help() -> str:
         return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
 
     lines = [
-        'usage: inverse_dynamics_node [-h] [--ros-args [--params-file FILE] [-p NAME:=VALUE] '
-        '[-r FROM:=TO] ...]',
+        'usage: inverse_dynamics_node [-h] [--precompile] [--ros-args [--params-file FILE] '
+        '[-p NAME:=VALUE] [-r FROM:=TO] ...]',
         '',
         wrapped('Publish the joint efforts tau = M(q) qdd + C(q, qd) qd + g(q) + tau_f of every '
                 'joint_states message.', ''),
+        '',
+        wrapped('--precompile: compile every numba kernel of the package into its disk cache '
+                '(with progress; about a minute on two cores, once after an install or an '
+                'update; a later run finds them cached and returns at once), then exit. '
+                'Without it, the first start after an install compiles what the node needs '
+                'first, some 10 s, and says so.', ''),
         '',
         wrapped('The robot and these parameters come from a parameter file (--params-file '
                 'FILE, e.g. config/seed_robot.yaml; without one the shipped seed robot is '
@@ -108,10 +115,31 @@ def node_help() -> str:
         lines.append(f'  {option.name:<24} default {default}')
         lines.append(wrapped(option.description, ' ' * 6))
     lines += ['', 'examples:',
+              '  inverse_dynamics_node --precompile',
               '  inverse_dynamics_node --ros-args --params-file config/seed_robot.yaml',
               '  ros2 run inverse_dynamics inverse_dynamics_node --ros-args -p '
               'velocity_source:=differentiate -r joint_states:=/arm/joint_states']
     return '\n'.join(lines) + '\n'
+
+
+def precompile_main(program: str) -> int:
+    """
+    Compile every numba kernel of the package into its disk cache, with progress on stdout.
+
+    :param program: the name that prefixes the lines.
+    :return: the exit code, 0.
+    """
+    from inverse_dynamics.mathematics.compilation import precompile
+
+    started = time.monotonic()
+    compiled = precompile(lambda line: print(f'{program}: {line}', flush=True))
+    if compiled:
+        print(f'{program}: numba kernels compiled and cached in {time.monotonic() - started:.0f}'
+              ' s; the node and the tools start without compiling now', flush=True)
+    else:
+        print(f'{program}: every numba kernel is cached already (nothing to compile)',
+              flush=True)
+    return 0
 
 
 def node_main(args=None) -> int:
@@ -119,8 +147,10 @@ def node_main(args=None) -> int:
     Run ``inverse_dynamics_node``, or say in one line what to install if ROS is missing.
 
     Arguments before ``--ros-args`` are the program's own: ``-h``/``--help`` prints
-    :func:`node_help`; any other is an error that says where ROS arguments go (rclpy would
-    ignore it, and a ``--params-file`` in the wrong place would leave the default robot).
+    :func:`node_help`; ``--precompile`` compiles every numba kernel of the package into the
+    disk cache and exits (no ROS needed); any other is an error that says where ROS arguments
+    go (rclpy would ignore it, and a ``--params-file`` in the wrong place would leave the
+    default robot).
 
     :param args: command-line arguments (default: ``sys.argv``).
     :return: the exit code.
@@ -130,6 +160,8 @@ def node_main(args=None) -> int:
     if '-h' in own or '--help' in own:
         sys.stdout.write(node_help())
         return 0
+    if own == ['--precompile']:
+        return precompile_main('inverse_dynamics_node')
     if own:
         print(f'inverse_dynamics_node: error: unrecognized arguments: {" ".join(own)} (ROS '
               'arguments go after --ros-args: inverse_dynamics_node --ros-args --params-file '

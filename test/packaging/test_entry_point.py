@@ -47,7 +47,8 @@ def _node_main(*arguments):
 def test_help_lists_every_topic_and_parameter_without_ros(option):
     result = _node_main(option, '--ros-args', '-p', 'enabled:=false')
     assert result.returncode == 0, result.stderr
-    assert result.stdout.startswith('usage: inverse_dynamics_node [-h] [--ros-args ')
+    assert result.stdout.startswith('usage: inverse_dynamics_node [-h] [--precompile] '
+                                    '[--ros-args ')
     words = result.stdout.split()
     for topic in TOPICS:
         assert topic.name in words and topic.message_type in words, topic.name

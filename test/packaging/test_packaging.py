@@ -210,5 +210,13 @@ def test_pip_install_gives_console_scripts(tmp_path):
                                               tmp_path, env)
     assert COMPILING not in _check_torque_profile(target / 'bin' / 'torque_profile', robot,
                                                   tmp_path, env)
+    # --precompile compiles every kernel left, with progress; then all of them are cached, and
+    # the node compiles nothing, not even in the background.
+    lines = _run([node, '--precompile'], env=env, timeout=600).stdout.splitlines()
+    assert lines[0].startswith(f'inverse_dynamics_node: {COMPILING}: '), lines
+    assert lines[-1].startswith('inverse_dynamics_node: numba kernels compiled and cached in ')
+    assert _run([node, '--precompile'], env=env).stdout == (
+        'inverse_dynamics_node: every numba kernel is cached already (nothing to compile)\n')
+    assert COMPILING not in _check_node_finds_default_robot(node, share, env)
     for name in EXECUTABLES:
         assert 'usage:' in _run([target / 'bin' / name, '--help'], env=env).stdout, name
