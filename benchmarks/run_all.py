@@ -16,14 +16,17 @@
 Run every benchmark (``make bench``): compute, the node end to end, trajectories, offline tools.
 
 Compute side by side with Pinocchio, the node vs a null relay, planned trajectories through
-the node vs a trajectory relay, torque_profile vs the bag reader alone, and identify_dynamics.
+the node vs a trajectory relay, torque_profile vs the bag reader alone, identify_dynamics, and
+the start-up of the node and of compute_torques with and without numba's disk cache.
 
 Prints the machine, one table per benchmark, and as its very last line ``BENCH_JSON {...}``
 with the headline figures and their targets' keys (tau_ratio_vs_pinocchio,
 tau_actuated_ratio_vs_plain, tau_actuated_ratio_vs_pinocchio, mcg_ratio_vs_pinocchio,
 e2e_loss_1khz, e2e_p50_ratio_vs_relay, e2e_p99_ratio_vs_relay, cpu_ratio_vs_relay,
 rss_growth_mb, trajectory_p50_ratio_vs_relay, trajectory_compute_us_per_point,
-profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k, ...).
+profile_csv_samples_per_s, profile_bag_ratio_vs_reader, identify_seconds_20k,
+node_first_torque_cold_s, node_first_torque_warm_s, node_rss_mb, compute_torques_cold_s,
+compute_torques_warm_s, ...).
 Absolute times move between runs on a shared machine; the ratios, measured side by side in
 one run, are the figures to compare.
 
@@ -48,6 +51,7 @@ import bench_compute  # noqa: E402 - after the environment above
 import bench_identify  # noqa: E402
 import bench_node  # noqa: E402
 import bench_offline  # noqa: E402
+import bench_startup  # noqa: E402
 import bench_trajectory  # noqa: E402
 from targets import format_targets  # noqa: E402
 
@@ -140,6 +144,8 @@ def main(argv=None):
     parser.add_argument('--relay-executor', choices=bench_node.EXECUTOR_KINDS,
                         default='events_once',
                         help='match the executor the node uses')
+    parser.add_argument('--startup-hold', type=float, default=10.0,
+                        help="seconds at 1 kHz before the node's RSS is read")
     arguments = parser.parse_args(argv)
     started = time.monotonic()
     about = machine()
@@ -174,12 +180,18 @@ def main(argv=None):
     print('\n== offline: identify_dynamics, UR5, 20 000 samples ==', flush=True)
     identification = bench_identify.run()
     print(bench_identify.format_table(identification))
+    print('\n== start-up: the node and compute_torques, cold (an empty numba cache) and warm ==',
+          flush=True)
+    startup = bench_startup.run(hold=arguments.startup_hold, log=log)
+    print(bench_startup.format_table(startup))
 
     summary = dict(compute['summary'])
     summary.update(node['summary'])
     summary.update(trajectory['summary'])
     summary.update(offline)
     summary['identify_seconds_20k'] = identification['identify_seconds_20k']
+    summary.update({key: value for key, value in startup.items() if key != 'errors'})
+    summary['startup_errors'] = len(startup['errors'])
     summary['machine_cores'] = os.cpu_count()
     summary['load_average_start'] = about['load_average']
     summary['load_average_end'] = ' '.join(f'{value:.2f}' for value in os.getloadavg())

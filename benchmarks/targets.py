@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The targets of make bench's headline figures (issues 5, 10, 11, 12, 13), and their verdicts."""
+"""The targets of make bench's headline figures (issues 5, 10-13, 20), and their verdicts."""
 
 TARGETS = {
     'tau_ratio_vs_pinocchio': 10.0,
@@ -28,6 +28,12 @@ TARGETS = {
     'trajectory_lost': 0,
     'profile_bag_ratio_vs_reader': 1.5,
     'identify_seconds_20k': 30.0,
+    # start-up, node start to its first joint_torques and one compute_torques run [s]: cold is
+    # the first run after an install (no numba cache), warm every run after it
+    'node_first_torque_cold_s': 20.0,
+    'node_first_torque_warm_s': 1.5,
+    'compute_torques_cold_s': 20.0,
+    'compute_torques_warm_s': 1.5,
 }
 # Figures for which higher is better.
 MINIMUM_TARGETS = {

@@ -12,8 +12,9 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""make bench's scripts keep working: its verdicts, and the offline benchmark on a small input."""
+"""make bench's scripts keep working: its verdicts, the offline and start-up benchmarks, small."""
 
+import os
 import sys
 
 import pytest
@@ -22,6 +23,7 @@ from support import ROOT
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 targets = pytest.importorskip('targets')
 bench_offline = pytest.importorskip('bench_offline')
+bench_startup = pytest.importorskip('bench_startup')
 
 
 def test_targets_are_judged_in_their_direction():
@@ -45,3 +47,19 @@ def test_offline_benchmark_runs_on_a_small_input():
     assert summary['profile_csv_samples_per_s'] > 0
     assert summary['profile_bag_ratio_vs_reader'] > 0
     assert 'bag of 300 JointState' in bench_offline.format_table(summary)
+
+
+@pytest.mark.dds
+def test_startup_benchmark_runs_warm_on_a_short_hold():
+    # Warm only (the package's own cache, which the other tests have filled): a cold round
+    # compiles for a minute. The node runs on this test run's domain, on this machine only.
+    domain = int(os.environ.get('ROS_DOMAIN_ID') or 11 + os.getpid() % 9)
+    summary = bench_startup.run(hold=0.5, rounds=1, cold=False, domain_id=domain,
+                                log=lambda line: None)
+    assert summary['errors'] == []
+    assert summary['node_first_torque_warm_s'] > 0
+    assert summary['node_rss_mb'] > 0
+    assert summary['compute_torques_warm_s'] > 0
+    assert summary['node_first_torque_cold_s'] is None
+    table = bench_startup.format_table(summary)
+    assert table.splitlines()[1].startswith('node start -> first joint_torques [s]')
