@@ -145,12 +145,12 @@ class InverseDynamicsNode(Node):
             self._declare(name, startup.values[name], ParameterDescriptor(
                 description=describe_model_parameter(name), dynamic_typing=True,
                 read_only=name in _READ_ONLY_MODEL_PARAMETERS))
+        configuration = configure(self._current_values(), self._model_names, self._source)
         # The joint_states path compiles now (after an install only; each kernel says so), the
         # tip wrench and trajectory paths meanwhile in a process of their own.
         report_compiles(self._logger.info)
         compile_kernels(['joint states'])
         compile_in_background(['tip wrench', 'trajectories'])
-        configuration = configure(self._current_values(), self._model_names, self._source)
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.
         self._source = self._name
