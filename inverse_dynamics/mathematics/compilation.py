@@ -260,7 +260,7 @@ def compile_kernels(names=None, progress=None, processes: int = 1, load: bool = 
     missing = [kernel for kernel in kernels if not kernel.ready and not _cached(kernel)]
     started = time.monotonic()
     if missing and progress is not None:
-        label = ', '.join(dict.fromkeys(kernel.use for kernel in missing))
+        label = 'the whole package' if names is None else ', '.join(names)
         workers = min(processes, len(missing))
         progress(f'{COMPILING_MESSAGE}: {len(missing)} for {label}'
                  + (f', in {workers} processes' if workers > 1 else '') + ' ...')
@@ -407,7 +407,7 @@ def compile_in_background(names, progress=None):
     for kernel in missing:
         _BACKGROUND[kernel.dispatcher] = worker
     if progress is not None:
-        label = ', '.join(dict.fromkeys(kernel.use for kernel in missing))
+        label = ', '.join(names)
         progress(f'{COMPILING_MESSAGE}: {len(missing)} for {label} in a background process '
                  f'(pid {worker.pid}), ready for their first use')
     return worker
