@@ -20,6 +20,9 @@ Starts the node with config/seed_robot.yaml, publishes a short JointState trajec
 seed document's constant accelerations that passes through the seed state at t = 0, prints
 each joint_torques message as ``ros2 topic echo`` would, then a summary comparing the torques at
 t = 0 with the document's printed tau, and stops the node with SIGINT. ``make demo`` runs it.
+Until the node answers, its log is shown as it comes (``node: ...``: after an install without
+``inverse_dynamics_node --precompile``, its first start compiles for some 10 s and says so), and
+a line every few seconds says that the demo is still waiting.
 """
 
 import argparse
@@ -28,6 +31,7 @@ from pathlib import Path
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import rclpy
@@ -45,6 +49,7 @@ SEED_QDD = _SEED_CASE['acceleration']
 SEED_TAU = _SEED_CASE['printed']['tau']
 PERIOD = 0.05
 STEPS = range(-5, 6)
+WAITING_LINE_EVERY = 5.0  # [s] of silence while waiting for the node
 
 
 def _node_command(namespace):
@@ -73,12 +78,54 @@ def _message(state, stamp_ns):
     return message
 
 
-def _wait_for(node, condition, timeout):
-    deadline = time.monotonic() + timeout
+class NodeLog:
+    """The node's output: kept for the end, and shown as it comes until the node is up."""
+
+    def __init__(self, stream):
+        self.lines = []
+        self.showing = True
+        self.last_shown = time.monotonic()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _read(self, stream):
+        for line in stream:
+            with self._lock:
+                self.lines.append(line)
+                if self.showing:
+                    print(f'  node: {line.rstrip()}', flush=True)
+                    self.last_shown = time.monotonic()
+
+    def quiet(self):
+        """Stop showing the node's lines (they stay in :attr:`lines`)."""
+        with self._lock:
+            self.showing = False
+
+    def still_waiting(self, started, what):
+        """Say that the demo still waits, when nothing was shown for a while."""
+        with self._lock:
+            if self.showing and time.monotonic() - self.last_shown >= WAITING_LINE_EVERY:
+                print(f'  ... still waiting for the node to {what} '
+                      f'({time.monotonic() - started:.0f} s)', flush=True)
+                self.last_shown = time.monotonic()
+
+    def text(self):
+        """Return everything the node wrote, once it has exited."""
+        self._thread.join(timeout=5.0)
+        with self._lock:
+            return ''.join(self.lines)
+
+
+def _wait_for(node, condition, timeout, log=None, what=''):
+    started = time.monotonic()
+    deadline = started + timeout
     while time.monotonic() < deadline:
         if condition():
             return True
         rclpy.spin_once(node, timeout_sec=0.05)
+        if log is not None:
+            log.still_waiting(started, what)
     return False
 
 
@@ -106,7 +153,8 @@ def main(argv=None):
           f'{os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"]}) ...', flush=True)
     node_process = subprocess.Popen(_node_command(namespace), stdout=subprocess.PIPE,
                                     stderr=subprocess.STDOUT, text=True)
-    code, output = 1, ''
+    log = NodeLog(node_process.stdout)
+    code = 1
     try:
         rclpy.init()
         node = rclpy.create_node('inverse_dynamics_demo', namespace=namespace or None)
@@ -119,27 +167,28 @@ def main(argv=None):
         subscription = node.create_subscription(JointState, 'joint_torques', on_torques, 10)
         publisher = node.create_publisher(JointState, 'joint_states', 10)
         try:
-            code = _drive(node, publisher, subscription, received)
+            code = _drive(node, publisher, subscription, received, log)
         finally:
             node.destroy_node()
     finally:
         rclpy.try_shutdown()
+        log.quiet()
         node_process.send_signal(signal.SIGINT)
         try:
-            output, _ = node_process.communicate(timeout=15)
+            node_process.wait(timeout=15)
         except subprocess.TimeoutExpired:
             node_process.kill()
-            output, _ = node_process.communicate()
+            node_process.wait()
     print(f'Stopped the node (exit code {node_process.returncode}).')
     if code != 0 or node_process.returncode != 0:
-        print('Node output:\n' + output, file=sys.stderr)
+        print('Node output:\n' + log.text(), file=sys.stderr)
     return code or node_process.returncode
 
 
-def _drive(node, publisher, subscription, received):
+def _drive(node, publisher, subscription, received, log):
     """Publish the trajectory, echo the torques; return 0 if all came back and tau matches."""
     if not _wait_for(node, lambda: publisher.get_subscription_count() > 0
-                     and subscription.get_publisher_count() > 0, 60.0):
+                     and subscription.get_publisher_count() > 0, 60.0, log, 'come up'):
         print('The node did not come up within 60 s.', file=sys.stderr)
         return 1
     # Discovery matches each side on its own schedule: resend a first message until the node
@@ -148,12 +197,15 @@ def _drive(node, publisher, subscription, received):
     hello = _message(_state(STEPS[0] * PERIOD), base - 10 ** 9)
     stamp = divmod(base - 10 ** 9, 10 ** 9)
     deadline = time.monotonic() + 60.0
+    started = time.monotonic()
     while stamp not in received and time.monotonic() < deadline:
         publisher.publish(hello)
         _wait_for(node, lambda: stamp in received, 0.2)
+        log.still_waiting(started, 'answer')
     if stamp not in received:
         print('The node did not answer within 60 s.', file=sys.stderr)
         return 1
+    log.quiet()
     print(f'Node is up. Publishing {len(STEPS)} JointState messages at {1 / PERIOD:.0f} Hz '
           f'on {publisher.topic_name}: q(t) = q0 + qd0 t + qdd0 t^2/2, which passes through the '
           'seed state at t = 0.\nThe node differentiates the velocities to get accelerations '
