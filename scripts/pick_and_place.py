@@ -75,8 +75,10 @@ def main(argv=None) -> int:
     directory = parser.parse_args(argv).directory
     directory.mkdir(parents=True, exist_ok=True)
     joints = write_robot(directory / 'scara.yaml')
+    print(f'wrote {directory / "scara.yaml"}')
     for name, duration in PLANS.items():
         write_plan(directory / f'pick_{name}.csv', joints, duration)
+        print(f'wrote {directory / f"pick_{name}.csv"}')
     return 0
 
 

@@ -372,6 +372,9 @@ def _run(args, progress: Progress) -> int:
                                               terms, title))
     progress.clear()
     sys.stdout.write(format_summary(model, summary, lines))
+    for path in (args.output, args.output_bag, args.plot):
+        if path is not None:
+            sys.stdout.write(f'wrote {path}\n')
     sys.stdout.flush()
     if args.check_limits:
         found = exceedances(tau, model.effort_limits)

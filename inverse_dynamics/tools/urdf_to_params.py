@@ -119,6 +119,7 @@ def main(argv=None) -> int:
         text = format_parameter_file(model_to_parameters(model), comments)
         if args.output:
             write_text_file(args.output, text)
+            print(f'wrote {args.output}')
         else:
             sys.stdout.write(text)
     except ConfigError as error:

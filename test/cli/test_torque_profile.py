@@ -286,6 +286,8 @@ def test_recorded_bag_and_its_csv_export(tmp_path, robot, capsys, storage, form)
                              '--output', tmp_path / 'from_bag.csv', '--output-bag',
                              tmp_path / 'torques')
     assert (code, err) == (0, '')
+    assert out.splitlines()[-2:] == [f'wrote {tmp_path / "from_bag.csv"}',
+                                     f'wrote {tmp_path / "torques"}']
     model = load_model(robot)
     comments, columns = read_output(tmp_path / 'from_bag.csv')
     effort = joint_columns(columns, 'effort')
@@ -458,6 +460,7 @@ def test_plot_shows_every_joint_its_terms_and_limits(tmp_path, robot, capsys):
     code, out, err = profile(capsys, '--params-file', limited, motion, '--plot',
                              tmp_path / 'profile.png')
     assert (code, err) == (0, '')
+    assert out.splitlines()[-1] == f'wrote {tmp_path / "profile.png"}'
     assert sorted(entry.name for entry in tmp_path.iterdir()) == [
         'limited.yaml', 'plan.csv', 'profile.png']
     image = matplotlib.image.imread(tmp_path / 'profile.png')
