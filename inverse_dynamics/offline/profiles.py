@@ -339,6 +339,21 @@ def _format_ns(stamp_ns: int) -> str:
     return f'{seconds}.{nanoseconds:09d}'
 
 
+def time_text(recording, row: int) -> str:
+    """
+    Return the time of a sample [s] as text, exactly and without float round-off.
+
+    :param recording: the recording.
+    :param row: the sample (negative counts from the end).
+    :return: a CSV time as written (``0.25``), or a bag's time since its first stamp from the
+        integer nanoseconds of the stamps (``0.6``, where the float says 0.6000000000000001).
+    """
+    if not _stamp_offset(recording):
+        return repr(float(recording.time[row]))
+    since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
+    return since.rstrip('0').rstrip('.')
+
+
 def describe_time(recording, row: int) -> str:
     """
     Return ``t = ... s`` of a sample, with the header stamp for a bag.
@@ -348,12 +363,10 @@ def describe_time(recording, row: int) -> str:
     :return: a CSV time as written (``t = 0.25 s``), or a bag's time since its first stamp and
         the stamp itself (``t = 0.25 s (stamp 1700000000.373456789 s)``), exactly.
     """
-    offset = _stamp_offset(recording)
-    if not offset:
-        return f't = {float(recording.time[row])!r} s'
-    since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
-    since = since.rstrip('0').rstrip('.')
-    return f't = {since} s (stamp {_format_ns(recording.stamps_ns[row])} s)'
+    text = f't = {time_text(recording, row)} s'
+    if not _stamp_offset(recording):
+        return text
+    return f'{text} (stamp {_format_ns(recording.stamps_ns[row])} s)'
 
 
 def _effort_unit(model, joint: int) -> str:

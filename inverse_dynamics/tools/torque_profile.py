@@ -49,7 +49,8 @@ from inverse_dynamics.offline.bags import ROSBAGS_HINT, write_joint_state_bag
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.profiles import (
     _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_terms,
-    describe_time, Exceedance, exceedances, plot_profile, ProfileSummary, summarize, TERMS)
+    describe_time, Exceedance, exceedances, plot_profile, ProfileSummary, summarize, TERMS,
+    time_text)
 from inverse_dynamics.offline.recording import complete, read_recording
 from inverse_dynamics.robot_files.params_file import load_model
 from inverse_dynamics.tools.cli import ArgumentParser, fail
@@ -226,7 +227,7 @@ def header_lines(recording, completed, params_file: str):
     :return: a list of one-line strings.
     """
     lines = [f'joint efforts of {params_file} along {recording.source}: {recording.samples} '
-             f'samples, t = {float(recording.time[0])!r} to {float(recording.time[-1])!r} s']
+             f'samples, t = {time_text(recording, 0)} to {time_text(recording, -1)} s']
     offset = _stamp_offset(recording)
     if offset:
         lines.append(f'time [s] counts from the first header stamp, {_format_ns(offset)} s')

@@ -434,6 +434,19 @@ def test_check_limits_on_a_bag_names_the_stamp(tmp_path, capsys):
     assert 'the most at t = ' in err and ' s (stamp 1700000000.' in err
 
 
+def test_a_bags_times_are_its_stamps_without_float_round_off(tmp_path, capsys):
+    stamps = T0_NS + 50_000_000 * np.arange(13)  # 0 to 0.6 s, 50 ms apart
+    time = (stamps - stamps[0]) * 1e-9
+    assert time[-1] != 0.6  # 0.6000000000000001 as a float
+    bag = write_bag(tmp_path / 'bag', 'mcap', {'/joint_states': (JOINT_STATE, [
+        (int(stamp), _joint_state(_typestore(), stamp, JOINTS, q, qd))
+        for stamp, q, qd in zip(stamps, sines(time), sines(time, 1))])})
+    code, out, err = profile(capsys, '--params-file', write_robot(tmp_path / 'robot.yaml'), bag)
+    assert (code, err) == (0, '')
+    assert out.splitlines()[0] == (f'joint efforts of {tmp_path / "robot.yaml"} along '
+                                   f'{tmp_path / "bag"}: 13 samples, t = 0 to 0.6 s')
+
+
 # --- The plot --------------------------------------------------------------------------------
 
 def _near(image, colour, tolerance=0.12):
