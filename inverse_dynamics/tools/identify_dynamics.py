@@ -38,7 +38,8 @@ from xml.etree import ElementTree
 
 from inverse_dynamics.mathematics import dynamics
 from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
-from inverse_dynamics.mathematics.model import ConfigError, model_to_parameters, RobotModel
+from inverse_dynamics.mathematics.model import (
+    ConfigError, model_from_parameters, model_to_parameters, RobotModel)
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
 from inverse_dynamics.offline.identification import (
@@ -51,6 +52,10 @@ import numpy as np
 
 PROGRAM = 'identify_dynamics'
 VALIDATION_SHARE = 0.2  # held out at the end of INPUT when no --validation is given
+# An identified value this small beside the largest of its kind in the robot is the fit's
+# round-off (1e-54 for a planar arm's out-of-plane moments, which no effort determines); the
+# robot file says 0.0 for it.
+ROUND_OFF = 1e-12
 MATPLOTLIB_HINT = ('--plot needs matplotlib: pip install matplotlib (or run make in the '
                    'inverse_dynamics repository)')
 CHANGES_SHOWN = 8
@@ -316,7 +321,53 @@ def _robot_file(args, model, recording, fitted, validation_text, result, errors)
         comments.append(f"The prior's payload ({model.payload.mass:.6g} kg on "
                         f'{model.joint_names[model.payload.joint]}) is part of that link.')
     comments += result.notes
-    return format_parameter_file(model_to_parameters(result.model), comments)
+    return format_parameter_file(
+        without_round_off(model_to_parameters(result.model), model.joint_names), comments)
+
+
+def without_round_off(parameters, joint_names):
+    """
+    Return identified robot parameters with the values at the fit's round-off set to 0.0.
+
+    A centre-of-mass coordinate, product of inertia, armature or friction coefficient whose
+    magnitude is at most :data:`ROUND_OFF` times the largest of its kind among the joints (the
+    products beside the largest inertia entry) becomes 0.0: values that 0.0 can take without
+    another check. Masses, moments of inertia and the kinematics are left as they are, and so
+    is everything if the result would not be a valid robot.
+
+    :param parameters: the ``ros__parameters`` tree (``model_to_parameters``); not changed.
+    :param joint_names: the joints.
+    :return: a new tree.
+    """
+    tree = dict(parameters)
+    places = []  # (kind, container, key)
+    largest = {}
+    for name in joint_names:
+        joint = tree[name] = dict(parameters[name])
+        if 'com' in joint:
+            joint['com'] = list(joint['com'])
+            places += [('com', joint['com'], index) for index in range(len(joint['com']))]
+        if 'inertia' in joint:
+            inertia = joint['inertia'] = dict(joint['inertia'])
+            places += [('inertia', inertia, key) for key in ('ixy', 'ixz', 'iyz')
+                       if key in inertia]
+            largest['inertia'] = max([largest.get('inertia', 0.0)]
+                                     + [abs(value) for value in inertia.values()])
+        if 'armature' in joint:
+            places.append(('armature', joint, 'armature'))
+        if 'friction' in joint:
+            friction = joint['friction'] = dict(joint['friction'])
+            places += [(key, friction, key) for key in ('viscous', 'coulomb') if key in friction]
+    for kind, container, key in places:
+        largest[kind] = max(largest.get(kind, 0.0), abs(container[key]))
+    for kind, container, key in places:
+        if abs(container[key]) <= ROUND_OFF * largest[kind]:
+            container[key] = 0.0
+    try:
+        model_from_parameters(tree, 'identified')
+    except ConfigError:
+        return dict(parameters)
+    return tree
 
 
 def _plot(path, prior, identified, validation, errors):

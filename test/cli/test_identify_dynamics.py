@@ -23,10 +23,11 @@ from inverse_dynamics import (
     inverse_dynamics_batch, load_model, model_from_parameters, model_to_parameters)
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.recording import read_recording
-from inverse_dynamics.tools.identify_dynamics import main
+from inverse_dynamics.tools.identify_dynamics import main, without_round_off
 import numpy as np
 import pytest
 from support import CONFIG, console_script, ROOT
+import yaml
 
 PLANAR = str(CONFIG / 'planar_2r.yaml')
 SIGMA = 0.05
@@ -151,6 +152,50 @@ def test_the_output_loads_and_compute_torques_accepts_it(planar_run):
     assert f'wrote {output}' in result.stdout
 
 
+def test_the_output_writes_what_no_effort_determines_as_zero(planar_run):
+    # The planar arm's out-of-plane moments come out of the fit at its round-off (1e-54 and
+    # the like); the file says 0.0, and keeps the small values that the data did fit.
+    written = yaml.safe_load(planar_run[2].read_text())['/**']['ros__parameters']
+    for joint in ('shoulder', 'elbow'):
+        assert written[joint]['com'][2] == 0.0, written[joint]['com']
+        assert (written[joint]['inertia']['ixz'], written[joint]['inertia']['iyz']) == (0.0, 0.0)
+    assert min(abs(written[joint]['com'][1]) for joint in ('shoulder', 'elbow')) > 1e-9
+
+
+def _joint(**values):
+    joint = {'type': 'revolute', 'axis': [0.0, 0.0, 1.0], 'origin_xyz': [0.0, 0.0, 0.0],
+             'origin_rpy': [0.0, 0.0, 0.0], 'mass': 1.0, 'com': [0.1, 0.0, 0.0],
+             'inertia': {'ixx': 0.1, 'ixy': 0.0, 'ixz': 0.0, 'iyy': 0.1, 'iyz': 0.0,
+                         'izz': 0.1}}
+    joint.update(values)
+    return joint
+
+
+def test_round_off_is_zero_beside_the_largest_value_of_its_kind():
+    parameters = {'joints': ['a', 'b'], 'gravity': [0.0, 0.0, -9.81], 'a': _joint(
+        origin_xyz=[1e-60, 0.0, 0.0], mass=2.0, com=[0.5, -6.4e-05, 1.7e-54],
+        inertia={'ixx': 0.1, 'ixy': -3e-56, 'ixz': 2e-5, 'iyy': 0.15, 'iyz': 0.0, 'izz': 0.2},
+        armature=0.05, friction={'viscous': 0.3, 'coulomb': 4e-55, 'smoothing_velocity': 0.01}),
+        'b': _joint(mass=1e-13, com=[-0.0, 0.4, 0.0],
+                    inertia={'ixx': 5e-14, 'ixy': 0.0, 'ixz': 0.0, 'iyy': 0.1, 'iyz': 1e-40,
+                             'izz': 0.1},
+                    armature=1e-9, friction={'viscous': 1e-54, 'coulomb': 0.4})}
+    before = json.dumps(parameters)
+    cleaned = without_round_off(parameters, ('a', 'b'))
+    assert json.dumps(parameters) == before  # a copy; the argument is unchanged
+    assert cleaned['a']['origin_xyz'] == [1e-60, 0.0, 0.0]  # the kinematics stay
+    assert cleaned['a']['com'] == [0.5, -6.4e-05, 0.0]
+    assert cleaned['a']['inertia'] == {'ixx': 0.1, 'ixy': 0.0, 'ixz': 2e-5, 'iyy': 0.15,
+                                       'iyz': 0.0, 'izz': 0.2}
+    assert (cleaned['a']['armature'], cleaned['a']['friction']) == (
+        0.05, {'viscous': 0.3, 'coulomb': 0.0, 'smoothing_velocity': 0.01})
+    # masses and moments stay, however small; an armature of 1e-9 is no round-off beside 0.05
+    assert (cleaned['b']['mass'], cleaned['b']['inertia']['ixx']) == (1e-13, 5e-14)
+    assert cleaned['b']['com'] == [0.0, 0.4, 0.0] and cleaned['b']['inertia']['iyz'] == 0.0
+    assert (cleaned['b']['armature'], cleaned['b']['friction']) == (
+        1e-9, {'viscous': 0.0, 'coulomb': 0.4})
+
+
 def test_limits_from_a_urdf(tmp_path):
     result = run('--params-file', PLANAR, '--excite', str(tmp_path / 'x.csv'), '--duration',
                  '5', '--rate', '20', '--urdf', str(CONFIG / 'planar_2r.urdf'))
@@ -273,7 +318,7 @@ class Blocked(importlib.abc.MetaPathFinder):
         if name.split('.')[0] == {module!r}:
             raise ImportError(f'{{name}} is blocked')
 sys.meta_path.insert(0, Blocked())
-from inverse_dynamics.tools.identify_dynamics import main
+from inverse_dynamics.tools.identify_dynamics import main, without_round_off
 sys.exit(main({arguments!r}))
 """
 
