@@ -19,20 +19,23 @@ all: test
 # first import instead of for every file of every package (half of pip's time).
 PIP := $(PY) -m pip install --disable-pip-version-check --no-compile
 
-# The numba kernels compile (inverse_dynamics_node --precompile, about a minute of two cores)
-# while pip installs the offline tools' libraries, which the kernels do not need.
+# numba and this package first: the kernels then compile (inverse_dynamics_node --precompile,
+# about a minute of two cores) while pip installs ROS and the offline tools' libraries, which
+# they do not need.
 $(VENV)/.runtime-installed: requirements.txt requirements-offline.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	@echo 'make: installing numpy, numba and PyYAML into $(VENV) (about 15 s) ...'
+	@echo 'make: installing numpy, numba and PyYAML into $(VENV) (about 10 s) ...'
 	$(PIP) -c requirements.txt numpy numba llvmlite PyYAML
-	@echo 'make: installing rclpy and the ROS 2 messages, from their PyPI wheels (about 20 s) ...'
-	$(PIP) -r requirements.txt
 	@echo 'make: installing inverse_dynamics itself (editable) ...'
 	$(PIP) --quiet --no-deps --config-settings editable_mode=compat -e .
-	@echo 'make: compiling the numba kernels into their disk cache (about a minute, once), and meanwhile installing rosbags, matplotlib, sympy and scipy for the offline tools ...'
-	$(VENV)/bin/inverse_dynamics_node --precompile & precompile=$$!; \
-		$(PIP) -r requirements-offline.txt || { kill $$precompile; exit 1; }; \
-		wait $$precompile
+	@echo 'make: compiling the numba kernels into their disk cache, in the background (about a minute, once) ...'
+	@$(VENV)/bin/inverse_dynamics_node --precompile & precompile=$$!; \
+	echo 'make: installing rclpy and the ROS 2 messages, from their PyPI wheels (about 20 s) ...' \
+	&& $(PIP) -r requirements.txt \
+	&& echo 'make: installing rosbags, matplotlib, sympy and scipy for the offline tools (about 20 s) ...' \
+	&& $(PIP) -r requirements-offline.txt \
+	|| { kill $$precompile; exit 1; }; \
+	echo 'make: waiting for the numba kernels ...'; wait $$precompile
 	touch $@
 
 $(VENV)/.test-installed: $(VENV)/.runtime-installed requirements-test.txt
