@@ -16,8 +16,11 @@ export ROS_DOMAIN_ID
 all: test
 
 # pip says what it collects; each step says first what it installs. Bytecode is compiled on
-# first import instead of for every file of every package (half of pip's time).
+# first import instead of for every file of every package (half of pip's time), so Python may
+# write it here even where the environment says PYTHONDONTWRITEBYTECODE (else every start of
+# the node would compile numba's and rclpy's sources again, seconds each time).
 PIP := $(PY) -m pip install --disable-pip-version-check --no-compile
+unexport PYTHONDONTWRITEBYTECODE
 
 # numba and this package first: the kernels then compile (inverse_dynamics_node --precompile,
 # about a minute of two cores) while pip installs ROS and the offline tools' libraries, which
