@@ -35,6 +35,7 @@ import sys
 from bags import JOINT_STATE, joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, load_model, mass_matrix)
+from inverse_dynamics.mathematics.compilation import compile_kernels
 from inverse_dynamics.mathematics.dynamics import friction_vector
 from inverse_dynamics.offline.bags import ROSBAGS_HINT
 from inverse_dynamics.offline.csv_files import write_csv
@@ -107,11 +108,12 @@ def robot(tmp_path_factory):
 
 @pytest.fixture(scope='module', autouse=True)
 def compiled(tmp_path_factory):
-    """Run the tool once, so that every compiled kernel is in numba's disk cache."""
+    """Run the tool once, and compile the bag reader, so that every kernel is in the cache."""
     directory = tmp_path_factory.mktemp('compiled')
     robot = write_robot(directory / 'robot.yaml')
     motion = write_motion(directory / 'plan.csv', np.arange(20) * 0.01, kinds=('position',))
     assert main(['--params-file', robot, motion, '--output', str(directory / 'out.csv')]) == 0
+    compile_kernels(['bag reader'])
 
 
 def write_motion(path, time, kinds=('position', 'velocity', 'acceleration')):
