@@ -34,7 +34,8 @@ import math
 import sys
 
 from inverse_dynamics.mathematics import symbolic
-from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
+from inverse_dynamics.mathematics.compilation import (
+    compile_kernels, idle_cores, report_compiles)
 from inverse_dynamics.mathematics.dynamics import (
     friction_vector, gravity_vector, mass_and_coriolis, prepare, TIP_FRAMES, tip_jacobian,
     wrench_efforts)
@@ -210,10 +211,10 @@ def main(argv=None) -> int:
         for values in (q, qd, qdd):
             values[revolute] = np.radians(values[revolute])
 
-    # After an install, the first run compiles its kernels, in two processes, and says so (the
-    # Jacobian's on its first call); later runs load them from the disk cache.
+    # After an install, the first run compiles its kernels (a process per idle core) and says so
+    # (the Jacobian's on its first call); later runs load them from the disk cache.
     report_compiles(_progress)
-    compile_kernels(['one state'], processes=2)
+    compile_kernels(['one state'], processes=idle_cores(2))
     mass, coriolis = mass_and_coriolis(model, q, qd)
     # (text label, JSON key, value), in the order they are printed
     results = [('M', 'M', mass), ('C', 'C', coriolis), ('g', 'g', gravity_vector(model, q)),

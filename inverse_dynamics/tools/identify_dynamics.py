@@ -37,7 +37,8 @@ import sys
 from xml.etree import ElementTree
 
 from inverse_dynamics.mathematics import dynamics
-from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
+from inverse_dynamics.mathematics.compilation import (
+    compile_kernels, idle_cores, report_compiles)
 from inverse_dynamics.mathematics.model import (
     ConfigError, model_from_parameters, model_to_parameters, RobotModel)
 from inverse_dynamics.offline.csv_files import write_csv
@@ -130,9 +131,9 @@ def main(argv=None) -> int:
 
 
 def _compile(uses):
-    # After an install, the first run compiles the kernels it uses, in two processes, and says
-    # so (the readers' compile on their first call); later runs load them from the disk cache.
-    compile_kernels(uses, processes=2)
+    # After an install, the first run compiles the kernels it uses (a process per idle core) and
+    # says so (the readers' on their first call); later runs load them from the disk cache.
+    compile_kernels(uses, processes=idle_cores(2))
 
 
 # --- Identification -----------------------------------------------------------------------

@@ -43,7 +43,8 @@ import os
 import sys
 from typing import Optional
 
-from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
+from inverse_dynamics.mathematics.compilation import (
+    compile_kernels, idle_cores, report_compiles)
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings
 from inverse_dynamics.offline.bags import ROSBAGS_HINT, write_joint_state_bag
 from inverse_dynamics.offline.csv_files import write_csv
@@ -328,7 +329,7 @@ def _run(args, progress: Progress) -> int:
     for warning in model_warnings(model):
         print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
     # After an install, the first run compiles the kernels it uses and says so (the reader's on
-    # its first call, the others below, in two processes); later runs load them from the cache.
+    # its first call, the others below, a process per idle core); later runs load them.
     report_compiles(lambda line: print(f'{PROGRAM}: {line}', file=sys.stderr, flush=True))
     recording = read_recording(args.input, model.joint_names, args.topic)
     for kind in ('position', 'velocity', 'acceleration'):
@@ -342,7 +343,8 @@ def _run(args, progress: Progress) -> int:
              ('writing the CSV', args.output is not None),
              ('writing the bag', args.output_bag is not None), ('plotting', args.plot is not None)]
     compile_kernels(['batches', 'profile summary'] + (['terms'] if with_terms else [])
-                    + (['CSV writer'] if args.output is not None else []), processes=2)
+                    + (['CSV writer'] if args.output is not None else []),
+                    processes=idle_cores(2))
     progress.enabled = progress.enabled and recording.samples > PROGRESS_SAMPLES
     progress.plan([(label, _STEP_WEIGHTS[label]) for label, wanted in steps if wanted])
 
