@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The targets of make bench's headline figures (issues 5, 10 to 13, 21, 22) and their verdicts."""
+"""The targets of make bench's headline figures (issues 5, 10 to 13, 20 to 22), their verdicts."""
 
 TARGETS = {
     'tau_ratio_vs_pinocchio': 10.0,
@@ -32,6 +32,12 @@ TARGETS = {
     'observer_ratio_vs_tau': 3.0,
     'observer_cpu_ratio_vs_relay': 1.3,
     'observer_p50_ratio_vs_relay': 1.2,
+    # start-up, node start to its first joint_torques and one compute_torques run [s]: cold is
+    # the first run after an install (no numba cache), warm every run after it
+    'node_first_torque_cold_s': 20.0,
+    'node_first_torque_warm_s': 1.5,
+    'compute_torques_cold_s': 20.0,
+    'compute_torques_warm_s': 1.5,
 }
 # Figures for which higher is better.
 MINIMUM_TARGETS = {

@@ -49,12 +49,13 @@ from dataclasses import dataclass
 import math
 from typing import Optional
 
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.differentiation import Differentiator
 from inverse_dynamics.mathematics.dynamics import (
     frame_axes, frame_placement, named_frame, prepare)
-from inverse_dynamics.mathematics.kernels import _frame_wrench, _observer_step, register_kernels
-from inverse_dynamics.mathematics.model import make_joint, make_model, RobotModel
-from numba import njit
+from inverse_dynamics.mathematics.kernels import _frame_wrench, _observer_step
+from inverse_dynamics.mathematics.model import RobotModel
+from numba import njit, types
 import numpy as np
 
 # Damping of the least-squares wrench [m | 1, as J's rows]: it shrinks the wrench along a
@@ -411,16 +412,13 @@ class CollisionDetector:
         return None
 
 
-def _compile():
-    _beyond(np.zeros(1), np.zeros(1))
-    model = make_model([make_joint('j', 'revolute', (0.0, 0.0, 1.0), 1.0)], source='<compile>')
-    observer = MomentumObserver(model, 1.0)
-    vector = np.zeros(1)
-    for stamp in (0, 1000):
-        observer.advance(stamp, vector, vector, vector)
-    wrench = np.empty(6)
-    _frame_wrench(prepare(model).packed, vector, 0, frame_placement(model.frames['j']), True,
-                  vector, 1.0, wrench)
-
-
-register_kernels((_observer_step, _frame_wrench, _beyond), _compile)
+# Inputs read-only (writable arrays convert), outputs writable: one version each.
+_IN = argument_type(1)
+_OUT = argument_type(1, writable=True)
+register_kernels('observer', {  # the node with external_torques on, torque_profile --observer
+    _observer_step: (argument_type(2), _IN, _IN, _IN, _IN, _IN, types.float64,
+                     argument_type(2, writable=True), _OUT),
+    _frame_wrench: (argument_type(2), _IN, types.intp, argument_type(2), types.boolean, _IN,
+                    types.float64, _OUT),
+    _beyond: (_IN, _IN),
+})

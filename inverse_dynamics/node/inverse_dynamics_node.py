@@ -43,7 +43,8 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, WrenchStamped
-from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.compilation import (
+    compile_in_background, compile_kernels, report_compiles)
 from inverse_dynamics.mathematics.model import ConfigError, RobotModel
 from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
@@ -170,9 +171,6 @@ class InverseDynamicsNode(Node):
             self._declare(name, startup.values[name], ParameterDescriptor(
                 description=describe_model_parameter(name), dynamic_typing=True,
                 read_only=name in _READ_ONLY_MODEL_PARAMETERS))
-        if not kernels_cached():
-            self._logger.info(COMPILING_MESSAGE)
-            compile_kernels()
         # Before the first configuration, which may switch the observer on.
         self._external_publisher = self.create_publisher(JointState, 'external_torques',
                                                          OUTPUT_QOS)
@@ -182,6 +180,11 @@ class InverseDynamicsNode(Node):
         self._external_subscribed = _Subscribed(self._external_publisher)
         self._external_wrench_subscribed = _Subscribed(self._external_wrench_publisher)
         configuration = configure(self._current_values(), self._model_names, self._source)
+        # The joint_states path compiles now (after an install only; each kernel says so), the
+        # tip wrench and trajectory paths meanwhile in a process of their own.
+        report_compiles(self._logger.info)
+        compile_kernels(['joint states'])
+        compile_in_background(['tip wrench', 'trajectories'])
         self._install(configuration)
         # From here on, errors are about live changes of this node's parameters.
         self._source = self._name
@@ -283,6 +286,7 @@ class InverseDynamicsNode(Node):
                 if previous.detector.active:
                     self._publish_collision(False)
             return
+        compile_kernels(['observer'])  # after an install only: says so, in the node's log
         external = JointState()
         external.name = list(model.joint_names)
         external.effort = _float_buffer(model.dof)

@@ -39,6 +39,7 @@ from typing import Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
+from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings, RobotModel
 from inverse_dynamics.node.arm_step import (
     ArmDriver, check_simulation_parameters, initial_positions, NODE_NAME, Schedule,
@@ -153,6 +154,10 @@ class SimulateArmNode(Node):
 
     def _start(self, model: RobotModel):
         options = self._options
+        # After an install only (each kernel says so): before the arm, whose checks and steps
+        # call them, so that no compile stalls the stepping thread at the first command.
+        report_compiles(self._logger.info)
+        compile_kernels(['simulated arm', 'functions', 'one state'])
         arm = SimulatedArm(
             model, timestep=1.0 / options['rate_hz'], friction=options['friction'],
             integrator=options['integrator'],

@@ -27,13 +27,13 @@ find (:func:`detect_collisions`). matplotlib is imported only to plot.
 
 from dataclasses import dataclass
 
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.dynamics import inverse_dynamics_terms_batch, prepare
-from inverse_dynamics.mathematics.kernels import register_kernels
 from inverse_dynamics.mathematics.model import ConfigError
 from inverse_dynamics.mathematics.observer import CollisionDetector, MomentumObserver
 from inverse_dynamics.offline.csv_files import available_cores, map_in_threads
 from inverse_dynamics.offline.outputs import write_output
-from numba import njit
+from numba import njit, types
 import numpy as np
 
 
@@ -158,10 +158,9 @@ def _blocks(samples: int):
         yield slice(first, min(first + _BLOCK, samples))
 
 
-def _writable(values, rows) -> np.ndarray:
-    # numba compiles read-only arrays (the recording's) as a type of their own, which
-    # compile_kernels() does not prepare: a copy keeps to the compiled, cached code.
-    return np.array(values[rows])
+def _rows_of(values, rows) -> np.ndarray:
+    # The kernels take the recording's read-only arrays as they are; a copy only if strided.
+    return np.ascontiguousarray(values[rows])
 
 
 def compute_efforts(model, recording, progress=None) -> np.ndarray:
@@ -177,9 +176,9 @@ def compute_efforts(model, recording, progress=None) -> np.ndarray:
     tau = np.empty((recording.samples, model.dof))
 
     def block(rows):
-        qd = _writable(recording.velocity, rows)
+        qd = _rows_of(recording.velocity, rows)
         prepared.inverse_dynamics_batch_into(
-            _writable(recording.position, rows), qd, _writable(recording.acceleration, rows),
+            _rows_of(recording.position, rows), qd, _rows_of(recording.acceleration, rows),
             qd, tau[rows])
         return rows
 
@@ -202,7 +201,7 @@ def compute_terms(model, recording, progress=None):
 
     def block(rows):
         values = inverse_dynamics_terms_batch(
-            model, *(_writable(values, rows) for values in (
+            model, *(_rows_of(values, rows) for values in (
                 recording.position, recording.velocity, recording.acceleration)))
         for name in TERMS:
             terms[name][rows] = values[name]
@@ -414,14 +413,11 @@ def _save(figure, path: str, image_format: str) -> None:
     image.quantize(256, dither=Image.Dither.NONE).save(path, format='PNG', optimize=True)
 
 
-def _compile_summary() -> None:
-    # With the argument types of a run: a recording's time and velocity are read-only.
-    time, velocity = np.arange(2.0), np.zeros((2, 1))
-    time.flags.writeable = velocity.flags.writeable = False
-    summarize(time, np.zeros((2, 1)), velocity, np.full(1, np.inf))
-
-
-register_kernels((_summary_pass,), _compile_summary)
+# The recording's arrays are read-only, the summary's are written.
+_WRITTEN = argument_type(1, writable=True)
+register_kernels('profile summary', {_summary_pass: (
+    argument_type(1), argument_type(2), argument_type(2), _WRITTEN,
+    argument_type(1, types.int64, writable=True), _WRITTEN, _WRITTEN, _WRITTEN)})
 
 
 # --- Times in messages ----------------------------------------------------------------------
@@ -436,6 +432,21 @@ def _format_ns(stamp_ns: int) -> str:
     return f'{seconds}.{nanoseconds:09d}'
 
 
+def time_text(recording, row: int) -> str:
+    """
+    Return the time of a sample [s] as text, exactly and without float round-off.
+
+    :param recording: the recording.
+    :param row: the sample (negative counts from the end).
+    :return: a CSV time as written (``0.25``), or a bag's time since its first stamp from the
+        integer nanoseconds of the stamps (``0.6``, where the float says 0.6000000000000001).
+    """
+    if not _stamp_offset(recording):
+        return repr(float(recording.time[row]))
+    since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
+    return since.rstrip('0').rstrip('.')
+
+
 def describe_time(recording, row: int) -> str:
     """
     Return ``t = ... s`` of a sample, with the header stamp for a bag.
@@ -445,12 +456,10 @@ def describe_time(recording, row: int) -> str:
     :return: a CSV time as written (``t = 0.25 s``), or a bag's time since its first stamp and
         the stamp itself (``t = 0.25 s (stamp 1700000000.373456789 s)``), exactly.
     """
-    offset = _stamp_offset(recording)
-    if not offset:
-        return f't = {float(recording.time[row])!r} s'
-    since = _format_ns(int(recording.stamps_ns[row]) - int(recording.stamps_ns[0]))
-    since = since.rstrip('0').rstrip('.')
-    return f't = {since} s (stamp {_format_ns(recording.stamps_ns[row])} s)'
+    text = f't = {time_text(recording, row)} s'
+    if not _stamp_offset(recording):
+        return text
+    return f'{text} (stamp {_format_ns(recording.stamps_ns[row])} s)'
 
 
 def _effort_unit(model, joint: int) -> str:

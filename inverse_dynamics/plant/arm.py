@@ -39,8 +39,8 @@ import logging
 import math
 from typing import Optional, Sequence, Tuple
 
+from inverse_dynamics.mathematics.compilation import argument_type, register_kernels
 from inverse_dynamics.mathematics.dynamics import prepare
-from inverse_dynamics.mathematics.kernels import register_kernels
 from inverse_dynamics.mathematics.model import ConfigError, MAGNITUDE_LIMIT, RobotModel
 from inverse_dynamics.plant.mjcf import DEFAULT_TIMESTEP, simulation_model
 from numba import njit
@@ -78,13 +78,10 @@ def _diverged(position, velocity, acceleration):
     return False
 
 
-def _compile():
-    vector = np.zeros(1)
-    _saturate(vector, vector, np.empty(1))
-    _diverged(vector, vector, vector)
-
-
-register_kernels((_saturate, _diverged), _compile)
+register_kernels('simulated arm', {
+    _saturate: (argument_type(1), argument_type(1), argument_type(1, writable=True)),
+    _diverged: (argument_type(1), argument_type(1), argument_type(1)),
+})
 
 
 class UnstableSimulation(RuntimeError):

@@ -48,7 +48,8 @@ import os
 import sys
 from typing import Optional
 
-from inverse_dynamics.mathematics.kernels import compile_kernels, COMPILING_MESSAGE, kernels_cached
+from inverse_dynamics.mathematics.compilation import (
+    compile_kernels, idle_cores, report_compiles)
 from inverse_dynamics.mathematics.model import check_number, ConfigError, model_warnings
 from inverse_dynamics.mathematics.observer import check_gain
 from inverse_dynamics.node.options import NODE_OPTIONS
@@ -58,7 +59,7 @@ from inverse_dynamics.offline.outputs import Outputs, plot_format
 from inverse_dynamics.offline.profiles import (
     _effort_unit, _format_ns, _speed_unit, _stamp_offset, compute_efforts, compute_external,
     compute_terms, describe_time, detect_collisions, Exceedance, exceedances, plot_profile,
-    ProfileSummary, summarize, TERMS)
+    ProfileSummary, summarize, TERMS, time_text)
 from inverse_dynamics.offline.recording import complete, read_recording
 from inverse_dynamics.robot_files.params_file import load_model
 from inverse_dynamics.tools.cli import ArgumentParser, fail
@@ -222,7 +223,7 @@ def header_lines(recording, completed, params_file: str):
     :return: a list of one-line strings.
     """
     lines = [f'joint efforts of {params_file} along {recording.source}: {recording.samples} '
-             f'samples, t = {float(recording.time[0])!r} to {float(recording.time[-1])!r} s']
+             f'samples, t = {time_text(recording, 0)} to {time_text(recording, -1)} s']
     offset = _stamp_offset(recording)
     if offset:
         lines.append(f'time [s] counts from the first header stamp, {_format_ns(offset)} s')
@@ -421,6 +422,9 @@ def _run(args, progress: Progress) -> int:
     progress.clear()
     sys.stdout.write(format_summary(model, summary, lines, external, observing.thresholds,
                                     collisions, observing.hold))
+    for path in (args.output, args.output_bag, args.plot):
+        if path is not None:
+            sys.stdout.write(f'wrote {path}\n')
     sys.stdout.flush()
     if args.check_limits:
         found = exceedances(tau, model.effort_limits)
@@ -436,10 +440,9 @@ def _work(args, progress: Progress, model, image_format, observing):
     """Compute the efforts (and the external ones) and write the outputs; return the results."""
     for warning in model_warnings(model):
         print(f'{PROGRAM}: warning: {warning}', file=sys.stderr)
-    if not kernels_cached():
-        print(f'{PROGRAM}: {COMPILING_MESSAGE}', file=sys.stderr, flush=True)
-        compile_kernels()
-
+    # After an install, the first run compiles the kernels it uses and says so (the reader's on
+    # its first call, the others below, a process per idle core); later runs load them.
+    report_compiles(lambda line: print(f'{PROGRAM}: {line}', file=sys.stderr, flush=True))
     recording = read_recording(args.input, model.joint_names, args.topic)
     for kind in ('position', 'velocity', 'acceleration', 'effort'):
         if getattr(recording, kind) is not None:
@@ -457,6 +460,10 @@ def _work(args, progress: Progress, model, image_format, observing):
              ('external efforts', observed),
              ('writing the CSV', args.output is not None),
              ('writing the bag', args.output_bag is not None), ('plotting', args.plot is not None)]
+    compile_kernels(['batches', 'profile summary'] + (['terms'] if with_terms else [])
+                    + (['CSV writer'] if args.output is not None else [])
+                    + (['observer'] if observed else []),
+                    processes=idle_cores(2))
     progress.enabled = progress.enabled and recording.samples > PROGRESS_SAMPLES
     progress.plan([(label, _STEP_WEIGHTS[label]) for label, wanted in steps if wanted])
 

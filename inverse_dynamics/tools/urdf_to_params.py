@@ -101,6 +101,8 @@ def main(argv=None) -> int:
                 outputs.add(args.output, '--output')
             model = _convert(args)
             outputs.commit()
+        if args.output:
+            print(f'wrote {args.output}')
     except ConfigError as error:
         return fail(PROGRAM, error)
     for warning in model_warnings(model):

@@ -35,6 +35,7 @@ import sys
 from bags import JOINT_STATE, joint_state, typestore as _typestore, write_bag
 from inverse_dynamics import (
     coriolis_matrix, gravity_vector, inverse_dynamics, load_model, mass_matrix)
+from inverse_dynamics.mathematics.compilation import compile_kernels
 from inverse_dynamics.mathematics.dynamics import friction_vector
 from inverse_dynamics.offline.bags import ROSBAGS_HINT
 from inverse_dynamics.offline.csv_files import write_csv
@@ -108,11 +109,12 @@ def robot(tmp_path_factory):
 
 @pytest.fixture(scope='module', autouse=True)
 def compiled(tmp_path_factory):
-    """Run the tool once, so that every compiled kernel is in numba's disk cache."""
+    """Run the tool once, and compile the bag reader, so that every kernel is in the cache."""
     directory = tmp_path_factory.mktemp('compiled')
     robot = write_robot(directory / 'robot.yaml')
     motion = write_motion(directory / 'plan.csv', np.arange(20) * 0.01, kinds=('position',))
     assert main(['--params-file', robot, motion, '--output', str(directory / 'out.csv')]) == 0
+    compile_kernels(['bag reader'])
 
 
 def write_motion(path, time, kinds=('position', 'velocity', 'acceleration')):
@@ -287,6 +289,8 @@ def test_recorded_bag_and_its_csv_export(tmp_path, robot, capsys, storage, form)
                              '--output', tmp_path / 'from_bag.csv', '--output-bag',
                              tmp_path / 'torques')
     assert (code, err) == (0, '')
+    assert out.splitlines()[-2:] == [f'wrote {tmp_path / "from_bag.csv"}',
+                                     f'wrote {tmp_path / "torques"}']
     model = load_model(robot)
     comments, columns = read_output(tmp_path / 'from_bag.csv')
     effort = joint_columns(columns, 'effort')
@@ -433,6 +437,19 @@ def test_check_limits_on_a_bag_names_the_stamp(tmp_path, capsys):
     assert 'the most at t = ' in err and ' s (stamp 1700000000.' in err
 
 
+def test_a_bags_times_are_its_stamps_without_float_round_off(tmp_path, capsys):
+    stamps = T0_NS + 50_000_000 * np.arange(13)  # 0 to 0.6 s, 50 ms apart
+    time = (stamps - stamps[0]) * 1e-9
+    assert time[-1] != 0.6  # 0.6000000000000001 as a float
+    bag = write_bag(tmp_path / 'bag', 'mcap', {'/joint_states': (JOINT_STATE, [
+        (int(stamp), _joint_state(_typestore(), stamp, JOINTS, q, qd))
+        for stamp, q, qd in zip(stamps, sines(time), sines(time, 1))])})
+    code, out, err = profile(capsys, '--params-file', write_robot(tmp_path / 'robot.yaml'), bag)
+    assert (code, err) == (0, '')
+    assert out.splitlines()[0] == (f'joint efforts of {tmp_path / "robot.yaml"} along '
+                                   f'{tmp_path / "bag"}: 13 samples, t = 0 to 0.6 s')
+
+
 # --- The plot --------------------------------------------------------------------------------
 
 def _near(image, colour, tolerance=0.12):
@@ -459,6 +476,7 @@ def test_plot_shows_every_joint_its_terms_and_limits(tmp_path, robot, capsys):
     code, out, err = profile(capsys, '--params-file', limited, motion, '--plot',
                              tmp_path / 'profile.png')
     assert (code, err) == (0, '')
+    assert out.splitlines()[-1] == f'wrote {tmp_path / "profile.png"}'
     assert sorted(entry.name for entry in tmp_path.iterdir()) == [
         'limited.yaml', 'plan.csv', 'profile.png']
     image = matplotlib.image.imread(tmp_path / 'profile.png')
