@@ -151,6 +151,9 @@ def main(argv=None):
                         help='match the executor the node uses')
     parser.add_argument('--startup-hold', type=float, default=10.0,
                         help="seconds at 1 kHz before the node's RSS is read")
+    parser.add_argument('--startup-rounds', type=int, default=3,
+                        help='cold/warm start-up pairs (the medians count: one late DDS '
+                             'discovery does not)')
     arguments = parser.parse_args(argv)
     started = time.monotonic()
     about = machine()
@@ -192,7 +195,8 @@ def main(argv=None):
     print(bench_sim.format_table(simulation))
     print('\n== start-up: the node and compute_torques, cold (an empty numba cache) and warm ==',
           flush=True)
-    startup = bench_startup.run(hold=arguments.startup_hold, log=log)
+    startup = bench_startup.run(hold=arguments.startup_hold, rounds=arguments.startup_rounds,
+                                log=log)
     print(bench_startup.format_table(startup))
 
     summary = dict(compute['summary'])
