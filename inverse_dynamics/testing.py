@@ -60,6 +60,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 import numpy as np
 import rclpy
+from rclpy._rclpy_pybind11 import InvalidHandle
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -115,14 +116,21 @@ class RosContext:
         self.context = Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
         self.executor = SingleThreadedExecutor(context=self.context)
+        self._closing = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
     def _spin(self):
-        try:
-            self.executor.spin()
-        except ExternalShutdownException:
-            pass
+        # As Executor.spin(), but a node destroyed while the executor waits on its entities or
+        # runs one of its callbacks (remove() from the test's thread) does not end the thread:
+        # that wait or callback meets InvalidHandle, and the next wait no longer has the node.
+        while self.context.ok() and not self._closing.is_set():
+            try:
+                self.executor.spin_once()
+            except InvalidHandle:
+                continue
+            except ExternalShutdownException:
+                return
 
     def add(self, node: Node) -> Node:
         """Spin ``node`` with this context's executor; return it."""
@@ -136,6 +144,7 @@ class RosContext:
 
     def close(self):
         """Stop the executor and shut the context down."""
+        self._closing.set()
         self.executor.shutdown(timeout_sec=TIMEOUT)
         self._thread.join(TIMEOUT)
         self.context.try_shutdown()

@@ -25,12 +25,13 @@ which the node installs atomically or refuses.
 
 import array
 import copy
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.mathematics.model import (
-    check_gravity, check_joint_names, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS, JOINT_KEYS,
-    model_notes, model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel,
+    check_gravity, check_joint_names, check_number, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS,
+    JOINT_KEYS, model_notes, model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel,
     TOP_LEVEL_KEYS, with_payload)
 from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.robot_files.params_file import (
@@ -39,6 +40,9 @@ from inverse_dynamics.robot_files.params_file import (
 from inverse_dynamics.robot_files.urdf import model_from_urdf
 
 _DESCRIPTION_MODE_KEYS = frozenset(['gravity'] + [key.name for key in PAYLOAD_KEYS])
+# robot_description mode: <joint>.collision_threshold is a parameter of each URDF joint (a URDF
+# has no thresholds); the others of a joint come from the URDF.
+THRESHOLD_SUFFIX = '.collision_threshold'
 _MODE_INDEPENDENT_KEYS = tuple(key for key in TOP_LEVEL_KEYS + PAYLOAD_KEYS
                                if key.name in _DESCRIPTION_MODE_KEYS)
 MEASURED_ACCELERATION_WARNING = (
@@ -117,11 +121,13 @@ def startup_values(overrides: Mapping[str, Any], parameter_files: Sequence[str],
         notes.append(f'no --params-file and no joints parameter: using the default robot {path}')
     if robot_description:
         ignored = sorted(name for name in values if is_model_parameter(name)
-                         and name not in _DESCRIPTION_MODE_KEYS)
+                         and name not in _DESCRIPTION_MODE_KEYS
+                         and not name.endswith(THRESHOLD_SUFFIX))
         if ignored:
             warnings.append(f'model_source is robot_description: ignoring the model parameters '
                             f'{", ".join(ignored)}')
-        names = set()
+        # Checked against the URDF's joints when it arrives.
+        names = {name for name in values if name.endswith(THRESHOLD_SUFFIX)}
     else:
         # Every key of every joint, with its default where the file has none, so that each
         # can be listed and set live.
@@ -194,8 +200,44 @@ def configure(values: Mapping[str, Any], model_names: Sequence[str], source: str
                                 options['tip_link'] or None, gravity=gravity,
                                 source='robot_description')
         model = with_payload(model, payload_from_parameters(model, values, source))
+        model = with_description_thresholds(model, values, source)
         check_wrench_frame(model, options['wrench_frame'], source)
     return Configuration(options=options, model=model)
+
+
+def threshold_names(model: RobotModel) -> Tuple[str, ...]:
+    """Return the ``<joint>.collision_threshold`` parameter names of a model's joints."""
+    return tuple(f'{joint}{THRESHOLD_SUFFIX}' for joint in model.joint_names)
+
+
+def with_description_thresholds(model: RobotModel, values: Mapping[str, Any],
+                                source: str) -> RobotModel:
+    """
+    Return a URDF's model with the thresholds of its ``<joint>.collision_threshold`` values.
+
+    A joint without one gets 0 (it does not trigger). A non-zero threshold for a joint the URDF
+    does not have is an error (a misspelt joint would otherwise go unwatched); a zero one is
+    ignored (the node declares one per joint of each URDF it receives, and a new URDF may have
+    other joints).
+
+    :param model: converted from ``robot_description``.
+    :param values: the node's parameter values, flat.
+    :param source: what to name in messages.
+    :return: a new model (the rest unchanged).
+    :raises ConfigError: naming the parameter.
+    """
+    given = {name[:-len(THRESHOLD_SUFFIX)]: value for name, value in values.items()
+             if name.endswith(THRESHOLD_SUFFIX)}
+    joints = []
+    for joint in model.joints:
+        value = given.pop(joint.name, 0.0)
+        threshold = check_number(value, f'{source}: {joint.name}{THRESHOLD_SUFFIX}', minimum=0.0)
+        joints.append(dataclasses.replace(joint, collision_threshold=threshold))
+    stray = sorted(name for name, value in given.items() if value != 0.0)
+    if stray:
+        raise ConfigError(f'{source}: {stray[0]}{THRESHOLD_SUFFIX}: robot_description has no '
+                          f'joint {stray[0]!r} (its joints: {", ".join(model.joint_names)})')
+    return dataclasses.replace(model, joints=tuple(joints))
 
 
 def check_wrench_frame(model: RobotModel, frame: str, source: str) -> str:

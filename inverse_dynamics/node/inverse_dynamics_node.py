@@ -48,7 +48,7 @@ from inverse_dynamics.mathematics.compilation import (
 from inverse_dynamics.mathematics.model import ConfigError, RobotModel
 from inverse_dynamics.node.configuration import (
     change_notes, changed_configuration, check_options, configure, describe_model_parameter,
-    payload_parameters, plain, startup_values)
+    payload_parameters, plain, startup_values, threshold_names)
 from inverse_dynamics.node.joint_step import (
     InputWatchdog, JointStep, next_differentiator, ObserverStep, Statistics, TipWrench)
 from inverse_dynamics.node.options import NODE_OPTIONS
@@ -150,6 +150,7 @@ class InverseDynamicsNode(Node):
         self._description = None
         self._step = self._trajectory_step = None
         self._observer_step = None
+        self._declaring = False
         self._differentiator = None
         self._configuration = None
         self._pending = None
@@ -314,6 +315,9 @@ class InverseDynamicsNode(Node):
                 for parameter in parameters]
 
     def _validate_parameters(self, parameters) -> SetParametersResult:
+        if self._declaring:
+            self._pending = None
+            return SetParametersResult(successful=True)
         changes = [(parameter.name, None if parameter.type_ == Parameter.Type.NOT_SET
                     else parameter.value) for parameter in parameters]
         configuration, reason = changed_configuration(
@@ -349,9 +353,23 @@ class InverseDynamicsNode(Node):
                 self._logger.error(f'robot_description rejected (still no model): {error}; '
                                    'a base_link or tip_link change converts it again')
             return
-        self._statistics.descriptions['accepted'] += 1
         self._description = message.data
         self._install(configuration)
+        self._declare_thresholds(configuration.model)
+        self._statistics.descriptions['accepted'] += 1  # counted once it is in use
+
+    def _declare_thresholds(self, model: RobotModel):
+        # A URDF has no collision thresholds: each of its joints gets a parameter (0: does not
+        # trigger) to set live, unless one was given at start-up.
+        new = [name for name in threshold_names(model) if name not in self._model_names]
+        self._declaring = True  # their value 0 is the model's already: nothing to validate
+        try:
+            for name in new:
+                self._declare(name, 0.0, ParameterDescriptor(
+                    description=describe_model_parameter(name), dynamic_typing=True))
+        finally:
+            self._declaring = False
+        self._model_names = tuple(sorted(set(self._model_names).union(new)))
 
     def _on_payload(self, message: InertiaStamped):
         # The same path as `ros2 param set`: validated with the whole model, applied

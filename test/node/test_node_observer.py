@@ -176,7 +176,7 @@ def test_external_torques_equal_the_core_observer_on_a_recording(observed, tmp_p
     assert sum(node.statistics.observer_skips.values()) == 0
 
 
-def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path):
+def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path, capfd):
     recording = push_recording(tmp_path / 'push.csv')
     q = recording.position[SAMPLES // 2]
     expected_push = np.abs(wrench_efforts(SEED_MODEL, q, PUSH, 'tip'))
@@ -194,13 +194,15 @@ def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path
     core = MomentumObserver(SEED_MODEL, 100.0)
     core.update(recording.time[0], recording.position[0], recording.velocity[0],
                 recording.effort[0])
-    expected, below_since, over = False, None, 0
+    expected, below_since, over, first = False, None, 0, None
     for k in range(1, SAMPLES):
         t = recording.time[k]
         r = core.update(int(recording.stamps_ns[k]) * 1e-9, recording.position[k],
                         recording.velocity[k], recording.effort[k])
         # The rule: true from the first sample over, until all were below for the hold.
         if abs(r[joint]) > threshold:
+            if first is None:
+                first = (t, r[joint])
             expected, below_since, over = True, None, over + 1
         elif expected:
             below_since = t if below_since is None else below_since
@@ -212,6 +214,12 @@ def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path
     with listener.lock:
         toggles = [message.data for message in listener.collisions]
     assert toggles == [False, True, False]
+    # Logged once, when it started: the joint, its external effort and the sample's time.
+    lines = [line for line in capfd.readouterr().err.splitlines() if ']: collision: ' in line]
+    assert len(lines) == 1, lines
+    assert lines[0].startswith('[WARN]')
+    assert lines[0].endswith(f'collision: {JOINTS[joint]} at {first[1]:.4g} (threshold '
+                             f'{threshold:g}) at t = {first[0]:.6f} s'), lines[0]
     assert node.statistics.observer_skips == dict.fromkeys(node.statistics.observer_skips, 0)
     status = {item.key: item.value for item in node.diagnostic_status().values}
     assert status['collisions'] == '1'

@@ -104,13 +104,15 @@ def expected_efforts(model):
     return inverse_dynamics(model, q, qd, np.zeros(model.dof))
 
 
-def description_publisher(probe):
+def description_publisher(probe, matched=True):
+    """Return a function publishing a URDF, latched (after the node's subscription matched)."""
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from std_msgs.msg import String
 
     publisher = probe.node.create_publisher(String, 'robot_description', QoSProfile(
         depth=1, reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    assert not matched or wait_for(lambda: publisher.get_subscription_count() > 0)
 
     def publish(xml):
         publisher.publish(String(data=xml))
@@ -183,7 +185,7 @@ def test_latched_description_reaches_a_late_node(ros):
     namespace = unique_namespace()
     probe = Probe(ros, namespace)
     try:
-        description_publisher(probe)(arm())
+        description_publisher(probe, matched=False)(arm())
         node = start_node(ros, PARAMETERS, namespace=namespace)
         try:
             assert wait_for(lambda: node.model is not None)
@@ -228,3 +230,62 @@ def test_the_nodes_topics_are_those_its_help_lists(make_node):
     own -= {('/parameter_events', 'rcl_interfaces/ParameterEvent', False),
             ('/rosout', 'rcl_interfaces/Log', False)}  # every node's
     assert own == listed
+
+
+def test_collision_thresholds_are_parameters_of_the_urdfs_joints(make_node):
+    from rclpy.parameter import Parameter
+
+    node, probe = make_node(dict(PARAMETERS, external_torques=True,
+                                 **{'shoulder.collision_threshold': 2.5}))
+    assert node.get_parameter('shoulder.collision_threshold').value == 2.5
+    assert not node.has_parameter('slide.collision_threshold')  # no URDF yet: no joints
+    publish = description_publisher(probe)
+    publish(arm())
+    assert wait_for(lambda: dict(node.statistics.descriptions)['accepted'] == 1)
+    # The given one applies; every other joint of the URDF gets one at 0 (does not trigger).
+    np.testing.assert_array_equal(node.model.collision_thresholds, [2.5, 0.0, 0.0])
+    assert node.get_parameter('slide.collision_threshold').value == 0.0
+    assert node.get_parameter('wrist.collision_threshold').value == 0.0
+    # Live, validated with the model like every model parameter.
+    assert node.set_parameters([Parameter('wrist.collision_threshold', value=0.75)])[0].successful
+    np.testing.assert_array_equal(node.model.collision_thresholds, [2.5, 0.0, 0.75])
+    result = node.set_parameters([Parameter('slide.collision_threshold', value=-1.0)])[0]
+    assert not result.successful
+    assert 'slide.collision_threshold: must be >= 0.0, got -1.0' in result.reason
+    # A new URDF without the wrist: refused while the wrist has a threshold (it would go
+    # unwatched), the model stays; accepted once that threshold is 0, the others kept.
+    shorter = arm(upper_mass=3.0).replace('type="continuous"', 'type="fixed"')
+    publish(shorter)
+    assert wait_for(lambda: dict(node.statistics.descriptions)['rejected'] == 1)
+    assert node.model.joint_names == ('shoulder', 'slide', 'wrist')
+    assert node.set_parameters([Parameter('wrist.collision_threshold', value=0.0)])[0].successful
+    publish(shorter)
+    assert wait_for(lambda: dict(node.statistics.descriptions)['accepted'] == 2)
+    assert node.model.joint_names == ('shoulder', 'slide')
+    np.testing.assert_array_equal(node.model.collision_thresholds, [2.5, 0.0])
+    torques, _ = probe.connect(joint_state())
+    assert tuple(torques.name) == ('shoulder', 'slide')
+
+
+@pytest.mark.parametrize('threshold, message', [
+    ({'elbow.collision_threshold': 1.0},
+     "elbow.collision_threshold: robot_description has no joint 'elbow' (its joints: "
+     'shoulder, slide, wrist)'),
+    ({'slide.collision_threshold': 'high'},
+     "slide.collision_threshold: must be a number, got 'high'"),
+    ({'slide.collision_threshold': float('inf')}, 'slide.collision_threshold: must be finite'),
+])
+def test_a_bad_threshold_rejects_the_urdf_with_its_name(make_node, capfd, threshold, message):
+    node, probe = make_node(dict(PARAMETERS, **threshold))
+    publish = description_publisher(probe)
+    publish(arm())
+    assert wait_for(lambda: dict(node.statistics.descriptions)['rejected'] == 1)
+    assert node.model is None
+    seen = []
+
+    def logged():
+        seen.append(capfd.readouterr().err)
+        return 'robot_description rejected (still no model): ' in ''.join(seen) \
+            and message in ''.join(seen)
+
+    assert wait_for(logged), ''.join(seen)
