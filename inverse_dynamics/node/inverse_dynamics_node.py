@@ -374,8 +374,14 @@ class InverseDynamicsNode(Node):
     def _on_payload(self, message: InertiaStamped):
         # The same path as `ros2 param set`: validated with the whole model, applied
         # atomically, and the parameters then show the payload in use.
-        parameters = [Parameter(name, value=value)
-                      for name, value in payload_parameters(message).items()]
+        values = payload_parameters(message)
+        if all(self.has_parameter(name) and plain(self.get_parameter(name).value) == value
+               for name, value in values.items()):
+            # The payload in use already (a gripper republishing it at its rate): nothing to
+            # change, validate or log.
+            self._statistics.payloads['accepted'] += 1
+            return
+        parameters = [Parameter(name, value=value) for name, value in values.items()]
         result = self.set_parameters_atomically(parameters)
         if result.successful:
             self._statistics.payloads['accepted'] += 1

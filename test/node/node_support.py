@@ -17,6 +17,7 @@
 import os
 from pathlib import Path
 import subprocess
+import threading
 
 from inverse_dynamics import load_model, load_parameters_file
 from inverse_dynamics.testing import unique_namespace
@@ -113,3 +114,27 @@ class NodeProcess:
         if self.process.poll() is None:
             self.process.kill()
             self.process.wait(START_TIMEOUT)
+
+
+class RosoutLines:
+    """The /rosout lines of one node, as they arrive."""
+
+    def __init__(self, probe, node):
+        from rcl_interfaces.msg import Log
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        self.name = node.get_logger().name
+        self.lock = threading.Lock()
+        self.lines = []
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        probe.node.create_subscription(Log, '/rosout', self._keep, qos)
+
+    def _keep(self, message):
+        if message.name == self.name:
+            with self.lock:
+                self.lines.append((message.level, message.msg))
+
+    def containing(self, text):
+        with self.lock:
+            return [line for line in self.lines if text in line[1]]

@@ -19,12 +19,11 @@ The node's log is read where ROS puts it, on /rosout; the counts on /diagnostics
 receives them.
 """
 
-import threading
 import time
 
 from inverse_dynamics import inverse_dynamics
 from inverse_dynamics.testing import wait_for
-from node_support import assert_answer, joint_state, SEED_MODEL, seed_parameters
+from node_support import assert_answer, joint_state, RosoutLines, SEED_MODEL, seed_parameters
 import numpy as np
 import pytest
 from seed_case import Q, QD
@@ -42,30 +41,6 @@ def wrench_stamped(wrench, frame=''):
     force, torque = message.wrench.force, message.wrench.torque
     force.x, force.y, force.z, torque.x, torque.y, torque.z = map(float, wrench)
     return message
-
-
-class RosoutLines:
-    """The /rosout lines of one node, as they arrive."""
-
-    def __init__(self, probe, node):
-        from rcl_interfaces.msg import Log
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
-        self.name = node.get_logger().name
-        self.lock = threading.Lock()
-        self.lines = []
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        probe.node.create_subscription(Log, '/rosout', self._keep, qos)
-
-    def _keep(self, message):
-        if message.name == self.name:
-            with self.lock:
-                self.lines.append((message.level, message.msg))
-
-    def containing(self, text):
-        with self.lock:
-            return [line for line in self.lines if text in line[1]]
 
 
 def _diagnostics(probe, key):

@@ -23,11 +23,12 @@ there and ~0 elsewhere.
 
 import math
 import threading
+import time
 
 from inverse_dynamics import (
     inverse_dynamics, MomentumObserver, read_recording, wrench_efforts, write_csv)
 from inverse_dynamics.testing import TIMEOUT, wait_for
-from node_support import joint_state, JOINTS, SEED_MODEL, seed_parameters
+from node_support import joint_state, JOINTS, RosoutLines, SEED_MODEL, seed_parameters
 import numpy as np
 import pytest
 from sinusoid import trajectory
@@ -176,7 +177,7 @@ def test_external_torques_equal_the_core_observer_on_a_recording(observed, tmp_p
     assert sum(node.statistics.observer_skips.values()) == 0
 
 
-def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path, capfd):
+def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path):
     recording = push_recording(tmp_path / 'push.csv')
     q = recording.position[SAMPLES // 2]
     expected_push = np.abs(wrench_efforts(SEED_MODEL, q, PUSH, 'tip'))
@@ -188,6 +189,7 @@ def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path
         # slowly a loaded machine goes through the samples
         diagnostics_period=3600.0,
         **{f'{JOINTS[joint]}.collision_threshold': float(threshold)})
+    log = RosoutLines(probe, node)
     listener.wait_count(listener.collisions, 1)  # false when the observer starts
     assert listener.collisions[-1].data is False
     probe.connect(message_of(recording, 0))
@@ -215,11 +217,11 @@ def test_collision_toggles_on_the_first_sample_over_and_holds(observed, tmp_path
         toggles = [message.data for message in listener.collisions]
     assert toggles == [False, True, False]
     # Logged once, when it started: the joint, its external effort and the sample's time.
-    lines = [line for line in capfd.readouterr().err.splitlines() if ']: collision: ' in line]
-    assert len(lines) == 1, lines
-    assert lines[0].startswith('[WARN]')
-    assert lines[0].endswith(f'collision: {JOINTS[joint]} at {first[1]:.4g} (threshold '
-                             f'{threshold:g}) at t = {first[0]:.6f} s'), lines[0]
+    assert wait_for(lambda: log.containing('collision: '))
+    time.sleep(0.5)  # any second line would be on its way by now
+    lines = log.containing('collision: ')
+    assert lines == [(30, f'collision: {JOINTS[joint]} at {first[1]:.4g} (threshold '
+                          f'{threshold:g}) at t = {first[0]:.6f} s')], lines
     assert node.statistics.observer_skips == dict.fromkeys(node.statistics.observer_skips, 0)
     status = {item.key: item.value for item in node.diagnostic_status().values}
     assert status['collisions'] == '1'

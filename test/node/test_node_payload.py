@@ -15,11 +15,12 @@
 """The payload and the drives live: parameters, the payload topic, refusals, URDF link frames."""
 
 import math
+import time
 
 from inverse_dynamics import inverse_dynamics, model_from_node_parameters
 from inverse_dynamics.mathematics.model import make_payload, rpy_to_matrix, with_payload
 from inverse_dynamics.testing import wait_for
-from node_support import assert_answer, joint_state, seed_parameters
+from node_support import assert_answer, joint_state, RosoutLines, seed_parameters
 import numpy as np
 import pytest
 from seed_case import Q, QD
@@ -82,6 +83,26 @@ def test_payload_topic_changes_the_efforts_and_the_parameters(make_node):
     values = {item.key: item.value for item in node.diagnostic_status().values}
     assert (values['payload.mass'], values['payload.frame']) == ('2', 'joint5')
     assert values['payload_topic.accepted'] == '1'
+
+
+def test_the_same_payload_again_changes_nothing_and_logs_nothing(make_node):
+    node, probe = make_node(seed_parameters(acceleration_source='zero'))
+    log = RosoutLines(probe, node)
+    probe.connect(joint_state())
+    publisher = payload_publisher(probe)
+    for count in range(1, 51):  # a gripper republishing its payload (the topic keeps 1)
+        publisher.publish(inertia_stamped(2.0, (0.1, 0.0, 0.0), frame='joint5'))
+        assert wait_for(lambda: node.statistics.payloads['accepted'] == count)
+    publisher.publish(inertia_stamped(1.0, frame='joint5'))  # a change
+    assert wait_for(lambda: node.statistics.payloads['accepted'] == 51)
+    assert node.model.payload.mass == 1.0
+    assert wait_for(lambda: len(log.containing('parameters changed: payload.')) >= 2)
+    time.sleep(0.5)  # any third line would be on its way by now
+    lines = [text for _, text in log.containing('parameters changed: payload.')]
+    assert len(lines) == 2, lines
+    assert 'payload.mass=2.0' in lines[0] and 'payload.mass=1.0' in lines[1]
+    assert_answer(probe.exchange(joint_state()), expected(**{
+        'payload.mass': 1.0, 'payload.joint': 'joint5'}))
 
 
 BAD_PAYLOADS = {

@@ -17,6 +17,7 @@
 from inverse_dynamics import inverse_dynamics, model_to_parameters
 from inverse_dynamics.robot_files.urdf import model_from_urdf
 from inverse_dynamics.testing import wait_for
+from node_support import RosoutLines
 import numpy as np
 import pytest
 
@@ -275,17 +276,13 @@ def test_collision_thresholds_are_parameters_of_the_urdfs_joints(make_node):
      "slide.collision_threshold: must be a number, got 'high'"),
     ({'slide.collision_threshold': float('inf')}, 'slide.collision_threshold: must be finite'),
 ])
-def test_a_bad_threshold_rejects_the_urdf_with_its_name(make_node, capfd, threshold, message):
+def test_a_bad_threshold_rejects_the_urdf_with_its_name(make_node, threshold, message):
     node, probe = make_node(dict(PARAMETERS, **threshold))
+    log = RosoutLines(probe, node)
     publish = description_publisher(probe)
     publish(arm())
     assert wait_for(lambda: dict(node.statistics.descriptions)['rejected'] == 1)
     assert node.model is None
-    seen = []
-
-    def logged():
-        seen.append(capfd.readouterr().err)
-        return 'robot_description rejected (still no model): ' in ''.join(seen) \
-            and message in ''.join(seen)
-
-    assert wait_for(logged), ''.join(seen)
+    assert wait_for(lambda: log.containing(message)), log.lines
+    level, line = log.containing(message)[0]
+    assert line.startswith('robot_description rejected (still no model): ') and level == 40
