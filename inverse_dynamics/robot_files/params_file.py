@@ -33,6 +33,7 @@ import math
 import os
 from pathlib import Path
 import re
+import sys
 import textwrap
 from typing import Any, Dict, Iterable, List, Mapping, Tuple
 
@@ -56,6 +57,96 @@ NODE_RESERVED_NAMES = (RESERVED_NAMES | NODE_OPTION_NAMES | ROS_PARAMETER_NAMES
                        | {prefix.rstrip('.') for prefix in ROS_PARAMETER_PREFIXES})
 _TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*\Z')
 _OTHER_NAMES = NODE_OPTION_NAMES | ROS_PARAMETER_NAMES  # the single values besides the model
+
+# --- Plain scalars as rcl types them (rcl_yaml_param_parser's get_value) --------------------
+# rcl reads a plain (unquoted) scalar as a bool if it is one of these words, else as an integer
+# if C's strtol (base 0: 0x hex, 0 octal) takes all of it without overflow, else as a double if
+# strtod takes all of it without overflow or underflow (or it is one of YAML's .inf and .nan
+# spellings), else as a string; it ignores tags, and a key is always a string. PyYAML's YAML 1.1
+# rules differ: 1e-05 and 1e5 are strings there, 1_000 and 1:30 integers, 2001-12-14 a date.
+_RCL_TRUE = frozenset('Y y yes Yes YES true True TRUE on On ON'.split())
+_RCL_FALSE = frozenset('N n no No NO false False FALSE off Off OFF'.split())
+_RCL_INTEGER = re.compile(r'[+-]?(?:0[xX][0-9a-fA-F]+|0[0-7]*|[1-9][0-9]*)\Z')
+_RCL_YAML_SPECIALS = {f'{sign}.{word}': value for sign, factor in (('', 1.0), ('+', 1.0),
+                                                                   ('-', -1.0))
+                      for word, value in (('inf', factor * math.inf), ('Inf', factor * math.inf),
+                                          ('INF', factor * math.inf))}
+_RCL_YAML_SPECIALS.update({'.nan': math.nan, '.NaN': math.nan, '.NAN': math.nan})
+_RCL_DECIMAL = re.compile(r'[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z')
+_RCL_HEXADECIMAL = re.compile(
+    r'[+-]?0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?[0-9]+)?\Z')
+_RCL_WORD = re.compile(r'[+-]?(?:inf|infinity|nan(?:\([0-9A-Za-z_]*\))?)\Z', re.IGNORECASE)
+_INT64 = 2 ** 63
+
+
+def rcl_scalar(text: str):
+    """
+    Return a plain YAML scalar as rcl's parameter parser types it: bool, int, float or str.
+
+    :param text: the scalar as written (not quoted).
+    :return: the value.
+    """
+    if text in _RCL_TRUE or text in _RCL_FALSE:
+        return text in _RCL_TRUE
+    if _RCL_INTEGER.match(text):
+        value = int(text, 0) if not re.match(r'[+-]?0[0-7]', text) else int(text, 8)
+        if -_INT64 <= value < _INT64:  # strtol's range, else ERANGE and on to strtod
+            return value
+    if text in _RCL_YAML_SPECIALS:
+        return _RCL_YAML_SPECIALS[text]
+    if _RCL_WORD.match(text):
+        return float(text.split('(')[0].replace('infinity', 'inf').replace('INFINITY', 'inf'))
+    if _RCL_DECIMAL.match(text):
+        value = float(text)
+    elif _RCL_HEXADECIMAL.match(text):
+        sign = -1.0 if text.startswith('-') else 1.0
+        digits = text.lstrip('+-')
+        value = sign * float.fromhex(digits if 'p' in digits.lower() else digits + 'p0')
+    else:
+        return text
+    mantissa = re.sub(r'[eEpP].*', '', text.lstrip('+-')).lower().replace('0x', '')
+    nonzero = any(character not in '0.' for character in mantissa)
+    if math.isinf(value) or (nonzero and abs(value) < sys.float_info.min):
+        return text  # strtod's ERANGE (overflow, or underflow to a subnormal or zero)
+    return value
+
+
+class _RclLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with rcl's typing of plain values and string keys."""
+
+    def construct_mapping(self, node, deep=False):
+        for key_node, _ in node.value:
+            if isinstance(key_node, yaml.ScalarNode):
+                key_node.tag = 'tag:yaml.org,2002:str'
+        return super().construct_mapping(node, deep)
+
+
+def _construct_rcl_scalar(loader, node):
+    return rcl_scalar(loader.construct_scalar(node))
+
+
+_RCL_TAG = '!inverse_dynamics/rcl-scalar'
+_RclLoader.add_constructor(_RCL_TAG, _construct_rcl_scalar)
+# Every plain scalar but the null spellings (kept as null, so that an empty value is refused
+# with its own message) goes to rcl's typing; PyYAML's implicit bool, int, float and timestamp
+# resolvers are replaced.
+_RclLoader.yaml_implicit_resolvers = {}
+_RclLoader.add_implicit_resolver('tag:yaml.org,2002:null', re.compile(r'(?:~|null|Null|NULL|)\Z'),
+                                 ['~', 'n', 'N', ''])
+_RclLoader.add_implicit_resolver('tag:yaml.org,2002:merge', re.compile(r'<<\Z'), ['<'])
+_RclLoader.add_implicit_resolver(_RCL_TAG, re.compile(r'.+\Z', re.DOTALL), None)
+
+
+def load_yaml(text: str):
+    """
+    Parse YAML text as rcl reads a parameter file: plain values typed as rcl types them.
+
+    :param text: the document.
+    :return: its content (maps with string keys, lists, bool, int, float, str, None for an
+        empty or null value).
+    :raises yaml.YAMLError: if the text is not YAML.
+    """
+    return yaml.load(text, Loader=_RclLoader)
 
 
 # Node keys ------------------------------------------------------------------------------------
@@ -226,7 +317,7 @@ def read_parameters_file(path) -> Dict[str, Dict[str, Any]]:
             f'"urdf_to_params {os.path.basename(name)} --output robot.yaml", or run the node '
             'with -p model_source:=robot_description and publish the URDF on robot_description')
     try:
-        document = yaml.safe_load(text)
+        document = load_yaml(text)
     except yaml.YAMLError as error:
         raise ConfigError(f'{name}: not valid YAML: {error}'.replace('\n', ' ')) from error
     if not isinstance(document, dict):
@@ -415,17 +506,6 @@ def float_text(value: float) -> str:
     return text
 
 
-def _rcl_reads_as_non_string(text: str) -> bool:
-    """Return whether rcl's parameter parser would read this plain scalar as a bool or number."""
-    if text.lower() in ('y', 'n', 'yes', 'no', 'on', 'off', 'true', 'false'):
-        return True
-    try:
-        float(text.replace('.inf', 'inf').replace('.nan', 'nan'))
-    except ValueError:
-        return False
-    return True
-
-
 def _scalar_text(value) -> str:
     if isinstance(value, bool):
         return 'true' if value else 'false'
@@ -435,7 +515,7 @@ def _scalar_text(value) -> str:
             raise ValueError(f'not a finite number: {value!r}')
         return float_text(value)
     text = str(value)
-    if _TOKEN.match(text) and yaml.safe_load(text) == text and not _rcl_reads_as_non_string(text):
+    if _TOKEN.match(text) and yaml.safe_load(text) == text and load_yaml(text) == text:
         return text
     return json.dumps(text)  # a double-quoted YAML scalar
 

@@ -27,8 +27,9 @@ import sys
 from inverse_dynamics import ConfigError, load_model, model_from_node_parameters
 from inverse_dynamics.offline.outputs import write_text_file
 from inverse_dynamics.robot_files.params_file import (
-    format_parameter_file, key_matches_node, key_names_node, load_parameters_file, matching_keys,
-    model_parameters, parameter_file_arguments, parameters_for_node, read_parameters_file)
+    format_parameter_file, key_matches_node, key_names_node, load_parameters_file, load_yaml,
+    matching_keys, model_parameters, parameter_file_arguments, parameters_for_node, rcl_scalar,
+    read_parameters_file)
 import pytest
 from support import CONFIG
 import yaml
@@ -75,6 +76,76 @@ def test_key_matching_agrees_with_rcl(tmp_path):
         assert ours == rcl[fqn], fqn
         assert sorted(parameters_for_node(path, fqn)) == ours
     assert rcl['/left_arm/left_id']  # the probe can tell keys apart at all
+
+
+# Plain scalars where PyYAML's YAML 1.1 typing and rcl's differ, and some where they agree.
+SPELLINGS = ['1e-05', '1e5', '1.5e0', '-2E+3', '.5', '5.', '+5', '-0', '0', '010', '08', '0x1A',
+             '0X1f', '99999999999999999999', '1_000', '1:30', '2001-12-14', 'y', 'Y', 'n', 'N',
+             'yes', 'Off', 'TRUE', 'inf', '-Infinity', 'nan', '.inf', '-.INF', '+.Inf', '.NaN',
+             '1e999', '-1e999', '1e-310', '0x1p3', '0x1.8P1', '0x', '12abc', 'abc', '0.0',
+             '1.0e-05', '3.141592653589793', '"1e5"', "'yes'", '"010"']
+RCL_TYPES = """
+import json, math, sys
+import rclpy
+from rclpy.context import Context
+from rclpy.node import Node
+context = Context()
+rclpy.init(args=['--ros-args', '--params-file', sys.argv[1]], context=context)
+node = Node('reader', context=context, automatically_declare_parameters_from_overrides=True)
+read = {}
+for name, parameter in node._parameters.items():
+    if name.startswith('v_'):
+        value = parameter.value
+        read[name] = [type(value).__name__, repr(value)]
+node.destroy_node()
+rclpy.shutdown(context=context)
+print(json.dumps(read))
+"""
+
+
+def _rcl_reads(path):
+    environment = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                       ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID') or str(11 + os.getpid() % 9))
+    result = subprocess.run([sys.executable, '-c', RCL_TYPES, str(path)], capture_output=True,
+                            text=True, env=environment, timeout=120)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout)
+
+
+def test_plain_values_are_typed_as_rcl_types_them(tmp_path):
+    lines = ['/**:', '  ros__parameters:']
+    lines += [f'    v_{index}: {text}' for index, text in enumerate(SPELLINGS)]
+    lines.append('    v_list: [1e-05, 2.5, 1e5]')
+    path = tmp_path / 'spellings.yaml'
+    path.write_text('\n'.join(lines) + '\n')
+    rcl = _rcl_reads(path)
+    ours = load_yaml(path.read_text())['/**']['ros__parameters']
+    assert len(rcl) == len(SPELLINGS) + 1
+    for name, (kind, text) in rcl.items():
+        value = ours[name]
+        assert [type(value).__name__, repr(value)] == [kind, text], \
+            (name, SPELLINGS[int(name[2:])] if name[2:].isdigit() else name)
+    # Where PyYAML alone would differ: strings there, numbers for rcl (and here).
+    assert yaml.safe_load('a: 1e-05')['a'] == '1e-05' and ours['v_0'] == 1e-05
+    assert yaml.safe_load('a: 1_000')['a'] == 1000 and ours['v_14'] == '1_000'
+
+
+def test_keys_stay_strings_and_empty_values_stay_null():
+    assert load_yaml('yes: 1\n010: 2\non: 3\n1e5: 4') == {'yes': 1, '010': 2, 'on': 3, '1e5': 4}
+    assert load_yaml('a:\nb: ~\nc: null') == {'a': None, 'b': None, 'c': None}
+    assert rcl_scalar('0x') == '0x' and rcl_scalar('-010') == -8
+
+
+def test_a_robot_file_in_rcls_number_spellings_loads(tmp_path):
+    # PyYAML alone reads 0e0 and -981e-2 as strings ("gravity: must be ... numbers"); rcl, and
+    # so the node, as numbers.
+    seed = (CONFIG / 'seed_robot.yaml').read_text()
+    spelled = seed.replace('gravity: [0.0, -9.81, 0.0]', 'gravity: [0e0, -981e-2, 0e0]')
+    assert spelled != seed
+    path = tmp_path / 'spelled.yaml'
+    path.write_text(spelled)
+    assert yaml.safe_load(spelled)['/**']['ros__parameters']['gravity'][1] == '-981e-2'
+    assert load_model(path).gravity.tolist() == [0.0, -9.81, 0.0]
 
 
 @pytest.mark.parametrize('fqn', NODES)
