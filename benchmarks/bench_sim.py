@@ -191,6 +191,9 @@ def _loop_role(duration: float, priority: int):
         _stop(node)
         _stop(arm)
         executor.shutdown()
+        # Before the interpreter exits: a thread still spinning then aborts the process
+        # ("terminate called without an active exception").
+        spinner.join(READY_TIMEOUT)
         listener.destroy_node()
         context.try_shutdown()
     steps = int(last[1]['steps']) - int(first[1]['steps'])
