@@ -609,6 +609,19 @@ def with_payload(model: RobotModel, payload: Optional[Payload]) -> RobotModel:
     return replace(model, payload=None if payload is None or payload.is_empty else payload)
 
 
+def with_collision_thresholds(model: RobotModel, thresholds) -> RobotModel:
+    """
+    Return ``model`` with these collision thresholds, one per joint [N m | N].
+
+    :param model: the robot.
+    :param thresholds: the thresholds, >= 0 (checked by the caller).
+    :return: a new model (the rest unchanged).
+    """
+    joints = tuple(replace(joint, collision_threshold=float(value))
+                   for joint, value in zip(model.joints, thresholds))
+    return replace(model, joints=joints)
+
+
 def model_from_parameters(parameters: Mapping[str, Any], source: str = '<parameters>'):
     """
     Build and validate a robot model from its parameters.

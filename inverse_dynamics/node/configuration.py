@@ -25,14 +25,13 @@ which the node installs atomically or refuses.
 
 import array
 import copy
-import dataclasses
 from dataclasses import dataclass
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from inverse_dynamics.mathematics.model import (
     check_gravity, check_joint_names, check_number, ConfigError, DEFAULT_GRAVITY, INERTIA_KEYS,
     JOINT_KEYS, model_notes, model_warnings, payload_from_parameters, PAYLOAD_KEYS, RobotModel,
-    TOP_LEVEL_KEYS, with_payload)
+    TOP_LEVEL_KEYS, with_collision_thresholds, with_payload)
 from inverse_dynamics.node.options import NODE_OPTIONS
 from inverse_dynamics.robot_files.params_file import (
     default_parameters_file, is_model_parameter, load_parameters_file, matching_keys,
@@ -228,16 +227,13 @@ def with_description_thresholds(model: RobotModel, values: Mapping[str, Any],
     """
     given = {name[:-len(THRESHOLD_SUFFIX)]: value for name, value in values.items()
              if name.endswith(THRESHOLD_SUFFIX)}
-    joints = []
-    for joint in model.joints:
-        value = given.pop(joint.name, 0.0)
-        threshold = check_number(value, f'{source}: {joint.name}{THRESHOLD_SUFFIX}', minimum=0.0)
-        joints.append(dataclasses.replace(joint, collision_threshold=threshold))
+    thresholds = [check_number(given.pop(joint, 0.0), f'{source}: {joint}{THRESHOLD_SUFFIX}',
+                               minimum=0.0) for joint in model.joint_names]
     stray = sorted(name for name, value in given.items() if value != 0.0)
     if stray:
         raise ConfigError(f'{source}: {stray[0]}{THRESHOLD_SUFFIX}: robot_description has no '
                           f'joint {stray[0]!r} (its joints: {", ".join(model.joint_names)})')
-    return dataclasses.replace(model, joints=tuple(joints))
+    return with_collision_thresholds(model, thresholds)
 
 
 def check_wrench_frame(model: RobotModel, frame: str, source: str) -> str:

@@ -43,7 +43,7 @@ from inverse_dynamics.mathematics import dynamics
 from inverse_dynamics.mathematics.compilation import (
     compile_kernels, idle_cores, report_compiles)
 from inverse_dynamics.mathematics.model import (
-    ConfigError, model_from_parameters, model_to_parameters, RobotModel)
+    ConfigError, model_from_parameters, model_to_parameters, RobotModel, with_collision_thresholds)
 from inverse_dynamics.offline.csv_files import write_csv
 from inverse_dynamics.offline.excitation import default_limits, excitation_trajectory
 from inverse_dynamics.offline.identification import (
@@ -231,19 +231,6 @@ def _identify(args, model: RobotModel):
         _plot(args.plot, model, result.model, validation, errors)
         written.append(f'wrote {args.plot}')
     return written
-
-
-def with_collision_thresholds(model: RobotModel, thresholds) -> RobotModel:
-    """
-    Return ``model`` with these collision thresholds, one per joint [N m | N].
-
-    :param model: the robot.
-    :param thresholds: the thresholds, >= 0.
-    :return: a new model (the rest unchanged).
-    """
-    joints = tuple(dataclasses.replace(joint, collision_threshold=float(value))
-                   for joint, value in zip(model.joints, thresholds))
-    return dataclasses.replace(model, joints=joints)
 
 
 def _group_size(model: RobotModel, group: str) -> int:
