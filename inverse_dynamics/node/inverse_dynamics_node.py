@@ -605,20 +605,38 @@ class InverseDynamicsNode(Node):
             None if differentiator is None else differentiator.gap_limit,
             stale=self._watchdog.stale, wrench=wrench,
             detector=None if observer is None else observer.detector)
-        status = DiagnosticStatus()
-        status.name = f'{self._name}: inverse dynamics'
-        status.hardware_id = (configuration.model.source if configuration.model is not None
-                              else 'robot_description')
-        status.level = bytes([level])
-        status.message = text
-        status.values = [KeyValue(key=key, value=value) for key, value in values]
-        return status
+        return diagnostic_status(
+            f'{self._name}: inverse dynamics',
+            configuration.model.source if configuration.model is not None
+            else 'robot_description', level, text, values)
 
     def _publish_diagnostics(self):
-        message = DiagnosticArray()
-        message.header.stamp = self.get_clock().now().to_msg()
-        message.status = [self.diagnostic_status()]
-        self._diagnostics_publisher.publish(message)
+        publish_diagnostics(self, self._diagnostics_publisher, self.diagnostic_status())
+
+
+def diagnostic_status(name: str, hardware_id: str, level: int, text: str,
+                      values) -> DiagnosticStatus:
+    """
+    Return a ``diagnostic_msgs/DiagnosticStatus`` (this node's, and simulate_arm's).
+
+    :param name: the status name.
+    :param hardware_id: what it is about (the robot file).
+    :param level: OK, WARN or ERROR (0, 1, 2).
+    :param text: the message.
+    :param values: (key, value) pairs of strings.
+    """
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id, level=bytes([level]),
+                              message=text)
+    status.values = [KeyValue(key=key, value=value) for key, value in values]
+    return status
+
+
+def publish_diagnostics(node: Node, publisher, status: DiagnosticStatus):
+    """Publish ``status`` on ``publisher`` as a DiagnosticArray stamped with ``node``'s clock."""
+    message = DiagnosticArray()
+    message.header.stamp = node.get_clock().now().to_msg()
+    message.status = [status]
+    publisher.publish(message)
 
 
 def spin(node: Node, stop: Optional[threading.Event] = None):

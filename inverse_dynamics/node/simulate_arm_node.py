@@ -37,7 +37,7 @@ import threading
 import time
 from typing import Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from inverse_dynamics.mathematics.compilation import compile_kernels, report_compiles
 from inverse_dynamics.mathematics.model import ConfigError, model_warnings, RobotModel
@@ -45,7 +45,8 @@ from inverse_dynamics.node.arm_step import (
     ArmDriver, check_simulation_parameters, initial_positions, NODE_NAME, Schedule,
     SIMULATION_PARAMETER_NAMES, SIMULATION_PARAMETERS)
 from inverse_dynamics.node.configuration import configure, startup_values
-from inverse_dynamics.node.inverse_dynamics_node import spin
+from inverse_dynamics.node.inverse_dynamics_node import (
+    diagnostic_status, publish_diagnostics, spin)
 from inverse_dynamics.plant.arm import SimulatedArm
 from inverse_dynamics.robot_files.params_file import (
     parameter_file_arguments, read_parameters_file)
@@ -300,26 +301,16 @@ class SimulateArmNode(Node):
 
     def diagnostic_status(self) -> DiagnosticStatus:
         """Return the status of the last period and the totals, and start a new period."""
-        status = DiagnosticStatus()
-        status.name = f'{self._name}: simulated arm'
+        name = f'{self._name}: simulated arm'
         if self._driver is None:
-            status.level, status.message = bytes([2]), 'no robot model yet (waiting for ' \
-                                                       'robot_description)'
-            status.hardware_id = 'robot_description'
-            return status
+            return diagnostic_status(name, 'robot_description', 2,
+                                     'no robot model yet (waiting for robot_description)', ())
         with self._lock:
             level, text, values = self._driver.report(time.monotonic())
-        status.hardware_id = self._driver.arm.model.source
-        status.level = bytes([level])
-        status.message = text
-        status.values = [KeyValue(key=key, value=value) for key, value in values]
-        return status
+        return diagnostic_status(name, self._driver.arm.model.source, level, text, values)
 
     def _publish_diagnostics(self):
-        message = DiagnosticArray()
-        message.header.stamp = self.get_clock().now().to_msg()
-        message.status = [self.diagnostic_status()]
-        self._diagnostics_publisher.publish(message)
+        publish_diagnostics(self, self._diagnostics_publisher, self.diagnostic_status())
 
     def destroy_node(self):
         """Stop the simulation thread, then destroy the node (and its command node)."""

@@ -79,12 +79,14 @@ def fail(program: str, error) -> int:
     return 1
 
 
+def wrapped(text: str, indent: str) -> str:
+    """Return ``text`` filled to 94 columns, every line indented by ``indent`` (help texts)."""
+    return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
+
+
 def node_help() -> str:
     """Return the text of ``inverse_dynamics_node --help``: usage, topics, parameters."""
     from inverse_dynamics.node.options import NODE_OPTIONS, TOPICS
-
-    def wrapped(text, indent):
-        return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
 
     lines = [
         'usage: inverse_dynamics_node [-h] [--precompile] [--ros-args [--params-file FILE] '
@@ -192,9 +194,6 @@ def node_main(args=None) -> int:
 def simulate_arm_help() -> str:
     """Return the text of ``simulate_arm --help``: usage, topics, parameters."""
     from inverse_dynamics.node.arm_step import SIMULATION_PARAMETERS, SIMULATION_TOPICS
-
-    def wrapped(text, indent):
-        return textwrap.fill(text, 94, initial_indent=indent, subsequent_indent=indent)
 
     lines = [
         'usage: simulate_arm [-h] [--ros-args [--params-file FILE] [-p NAME:=VALUE] '
