@@ -43,6 +43,8 @@ import sys
 import tempfile
 import time
 
+from bench_node import process_cpu_seconds, process_rss_mb
+
 BENCHMARK_DIRECTORY = os.path.dirname(os.path.abspath(__file__))
 REPOSITORY = os.path.dirname(BENCHMARK_DIRECTORY)
 PARAMS_FILE = os.path.join(REPOSITORY, 'config', 'seed_robot.yaml')
@@ -64,7 +66,7 @@ def environment(domain_id, cache_directory=None):
     """
     env = dict(os.environ)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_DOMAIN_ID'] = str(domain_id)  # any domain (the tests pass theirs), not 31..39 only
     env['PYTHONUNBUFFERED'] = '1'
     if cache_directory is not None:
         env['NUMBA_CACHE_DIR'] = cache_directory
@@ -89,38 +91,6 @@ def compute_torques_command():
     return (_console_script('compute_torques', 'inverse_dynamics.tools.compute_torques') +
             ['--params-file', PARAMS_FILE,
              '--position=' + ','.join(str(value) for value in SEED_POSITION)])
-
-
-def process_rss_mb(pid):
-    """
-    Return the resident set size of a process [MB, 2^20 bytes], or None if it is gone.
-
-    :param pid: the process id.
-    """
-    try:
-        with open(f'/proc/{pid}/status') as stream:
-            for line in stream:
-                if line.startswith('VmRSS:'):
-                    return int(line.split()[1]) / 1024.0
-    except OSError:
-        return None
-    return None
-
-
-def process_cpu_seconds(pid):
-    """
-    Return the CPU time a process has used so far, all threads, user plus system [s].
-
-    :param pid: the process id.
-    :return: seconds, or None if the process is gone.
-    """
-    try:
-        with open(f'/proc/{pid}/stat') as stream:
-            fields = stream.read().rsplit(')', 1)[1].split()
-    except OSError:
-        return None
-    # fields[0] is the state (field 3 of proc(5)); utime and stime are fields 14 and 15.
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 # ---------------------------------------------------------------------------------------------
